@@ -12,6 +12,7 @@ from .cloth import ClothMaterial, ClothSolver, SimulationResult, SolverSettings,
 from .body import Body, Pose, Shape, interpolate_poses, make_body, named_pose, pose_names, shape_from_measurements
 from .pose import PoseEstimate, estimate_pose
 from .fit import BodyFit, fit_body
+from .canonical import OfflineCanonicaliser, canonical_camera
 
 
 def show(obj, **options):

@@ -11,7 +11,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["CanonicalImage", "Canonicaliser"]
+__all__ = ["CanonicalImage", "Canonicaliser", "PatternPrediction", "Predictor"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -37,3 +37,34 @@ class Canonicaliser(Protocol):
     name: str
 
     def __call__(self, image: np.ndarray) -> CanonicalImage: ...
+
+
+@dataclass(frozen=True, eq=False)
+class PatternPrediction:
+    """What the predict stage returns.
+
+    pattern        the predicted sewing pattern (dwnb Pattern, cm)
+    garment_class  its class (one of dwnb.templates.TEMPLATE_CLASSES for the baselines)
+    method         which predictor made it, e.g. "retrieval baseline"
+    neighbours     retrieval: the nearest reference samples, best first ({sample_id, class, distance})
+    scale          the uniform scale applied to fit the body (1: none)
+    info           predictor details (distance terms, timings, a note on what the method is)
+    """
+
+    pattern: object
+    garment_class: str
+    method: str
+    neighbours: tuple = ()
+    scale: float = 1.0
+    info: dict = field(default_factory=dict)
+
+
+@runtime_checkable
+class Predictor(Protocol):
+    """Anything that maps a query (dwnb.model.retrieval.Query: the canonical image and
+    the photo with their garment masks and landmarks) and an optional fitted body to
+    a PatternPrediction."""
+
+    name: str
+
+    def __call__(self, query, body=None) -> PatternPrediction: ...

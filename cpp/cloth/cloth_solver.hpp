@@ -182,6 +182,10 @@ class ClothSolver {
   std::vector<Hinge> hinges_;
   std::vector<double> mass_;
   std::vector<std::int32_t> fixed_, springs_, dof_;
+  // Seam representative of each combined vertex: vertices joined by springs (stitches,
+  // meant to coincide) share one, and contact and intersection tests treat elements that
+  // share a representative as adjacent, as they would be once the seam is sewn.
+  std::vector<std::int32_t> seam_rep_;
   std::vector<double> X_, Xt_, V_, xhat_;  // X: combined (cloth then obstacles)
   std::vector<FrictionStencil> friction_;
   double kappa_ = 0, kappa_min_ = 0, kappa_max_ = 0, bbox_diagonal_ = 1, average_mass_ = 0, free_mass_ = 0;

@@ -20,16 +20,17 @@ K::Triangle_3 triangle(const std::vector<double> &X, const std::int64_t *f) {
   return K::Triangle_3(p(f[0]), p(f[1]), p(f[2]));
 }
 
-bool share_vertex(const std::int64_t *a, const std::int64_t *b) {
+bool share_vertex(const std::int64_t *a, const std::int64_t *b, const std::vector<std::int32_t> *rep) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      if (a[i] == b[j]) return true;
+      if (rep ? (*rep)[a[i]] == (*rep)[b[j]] : a[i] == b[j]) return true;
   return false;
 }
 }  // namespace
 
 IntersectingPair find_intersection(const std::vector<double> &X, const std::vector<std::int32_t> &cloth_faces,
-                                   const std::vector<std::int32_t> &obstacle_faces, bool self) {
+                                   const std::vector<std::int32_t> &obstacle_faces, bool self,
+                                   const std::vector<std::int32_t> *rep) {
   proximity::Device device;
   proximity::TriangleMesh mesh;
   mesh.vertices = X;
@@ -41,7 +42,7 @@ IntersectingPair find_intersection(const std::vector<double> &X, const std::vect
     hits = proximity::collide(cloth, cloth, [&](std::uint32_t i, std::uint32_t j) {
       if (i >= j) return -1.0;
       const std::int64_t *a = cloth.element(i), *b = cloth.element(j);
-      if (share_vertex(a, b)) return -1.0;
+      if (share_vertex(a, b, rep)) return -1.0;
       return CGAL::do_intersect(triangle(X, a), triangle(X, b)) ? 0.0 : -1.0;
     });
   }

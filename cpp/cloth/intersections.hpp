@@ -12,9 +12,11 @@ struct IntersectingPair {
 };
 
 // X  #V by 3 combined vertices; cloth_faces, obstacle_faces  #F by 3 indices into X.
-// Cloth against itself (pairs sharing a vertex are skipped) and against the
-// obstacles; obstacles against each other are not tested.
+// Cloth against itself (pairs sharing a vertex are skipped; with `rep`, pairs
+// sharing a representative vertex rep[i], as across a seam to be sewn) and against
+// the obstacles; obstacles against each other are not tested.
 IntersectingPair find_intersection(const std::vector<double> &X, const std::vector<std::int32_t> &cloth_faces,
-                                   const std::vector<std::int32_t> &obstacle_faces, bool self);
+                                   const std::vector<std::int32_t> &obstacle_faces, bool self,
+                                   const std::vector<std::int32_t> *rep = nullptr);
 
 }  // namespace dwnb::cloth

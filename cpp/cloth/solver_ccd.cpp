@@ -77,7 +77,7 @@ double ClothSolver::sweep(const std::vector<double> &X, const std::vector<double
         if (kind == ContactKind::EdgeEdge && i >= j) return -1.0;
         for (int p = 0; p < ha; ++p)
           for (int q = 0; q < hb; ++q)
-            if (ea[p] == eb[q]) return -1.0;
+            if (seam_rep_[ea[p]] == seam_rep_[eb[q]]) return -1.0;
       }
       std::array<std::int32_t, 4> v;
       int k = 0;

@@ -127,6 +127,19 @@ void ClothSolver::validate_and_setup(const ClothDescription &p) {
     }
   }
   springs_ = p.springs;
+  seam_rep_.resize(n_ + p.obstacle_vertices.size() / 3);
+  for (std::size_t i = 0; i < seam_rep_.size(); ++i) seam_rep_[i] = static_cast<std::int32_t>(i);
+  {
+    auto find = [&](std::int32_t v) {
+      while (seam_rep_[v] != v) v = seam_rep_[v] = seam_rep_[seam_rep_[v]];
+      return v;
+    };
+    for (std::size_t s = 0; s < springs_.size() / 2; ++s) {
+      const std::int32_t a = find(springs_[2 * s]), b = find(springs_[2 * s + 1]);
+      if (a != b) seam_rep_[std::max(a, b)] = std::min(a, b);
+    }
+    for (std::size_t i = 0; i < seam_rep_.size(); ++i) seam_rep_[i] = find(static_cast<std::int32_t>(i));
+  }
 
   // Combined positions: cloth then obstacles.
   X_ = p.vertices;
@@ -255,7 +268,7 @@ void ClothSolver::check_start_state(bool construction) {
     if (construction) throw std::invalid_argument(msg);
     throw std::runtime_error(msg);
   };
-  const IntersectingPair hit = find_intersection(X_, faces_, obstacle_faces_, settings_.self_collision);
+  const IntersectingPair hit = find_intersection(X_, faces_, obstacle_faces_, settings_.self_collision, &seam_rep_);
   if (hit.face_b >= 0) {
     const std::size_t nf = faces_.size() / 3;
     const std::string b = hit.face_b >= static_cast<std::int64_t>(nf)

@@ -6,10 +6,10 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import mesh_cmd, pattern_cmd, render_cmd, body_cmd, pose_cmd, dataset_cmd, drape_cmd
+from . import mesh_cmd, pattern_cmd, render_cmd, body_cmd, pose_cmd, dataset_cmd, drape_cmd, run_cmd
 
 # Modules that add subcommands, in the order `dwnb --help` lists them.
-SUBCOMMANDS = [pattern_cmd, mesh_cmd, render_cmd, body_cmd, pose_cmd, drape_cmd, dataset_cmd]
+SUBCOMMANDS = [run_cmd, pattern_cmd, mesh_cmd, render_cmd, body_cmd, pose_cmd, drape_cmd, dataset_cmd]
 
 
 class UsageError(Exception):

@@ -21,8 +21,11 @@ def register(sub) -> None:
                    help="run on a local Ray cluster ('auto') or an existing one (its address)")
     g.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     g.add_argument("--retries", type=int, default=2)
-    g.add_argument("--worker", default="pattern", help="what each sample holds (pattern: design, drawing, flat mesh)")
+    g.add_argument("--worker", default="pattern", choices=("pattern", "draped"),
+                   help="what each sample holds: pattern (design, drawing, flat mesh) or draped (also the drape "
+                        "on a random body, its canonical view and --views rendered views; minutes per sample)")
     g.add_argument("--max-edge", type=float, default=2.0, metavar="CM")
+    g.add_argument("--image-size", type=int, default=256, metavar="PX", help="rendered image side (draped worker)")
     g.set_defaults(func=run_generate)
     s = psub.add_parser("stats", help="counts per class and split, failures and timings")
     s.add_argument("dir", type=Path)
@@ -42,7 +45,7 @@ def run_generate(args: argparse.Namespace) -> int:
 
     report = generate(args.out, classes=classes, n=args.n, views=args.views, seed=args.seed, workers=args.workers,
                       pool=args.ray, retries=args.retries, worker=args.worker,
-                      settings={"max_edge": args.max_edge}, progress=progress)
+                      settings={"max_edge": args.max_edge, "image_size": args.image_size}, progress=progress)
     print(f"{args.out}: made {report.made}, skipped {report.skipped} already done, failed {len(report.failed)}, "
           f"retries {report.retried}, {report.seconds:.1f} s")
     for sid, err in report.failed.items():

@@ -95,21 +95,36 @@ def generate(out, classes="all", n: int = 1, views: int = 1, seed: int = 0, work
     root.mkdir(parents=True, exist_ok=True)
     _manifest(root, classes, n, views, seed, worker, settings)
 
-    specs = [SampleSpec(c, k, seed, views, settings) for c in classes for k in range(n)]
+    # design by design across the classes, so that a run stopped early covers every class
+    specs = [SampleSpec(c, k, seed, views, settings) for k in range(n) for c in classes]
     todo = [s for s in specs if not (sample_dir(root, s) / "DONE").is_file()]
     skipped = len(specs) - len(todo)
     start = time.perf_counter()
     runner = _run_ray if pool else _run_local
-    rows, failed, retried = runner(todo, root, worker, workers, retries, pool, progress)
-    with open(root / "index.jsonl", "a") as fh:
-        for row in rows:
-            fh.write(json.dumps(row) + "\n")
-    if failed:
-        with open(root / "failures.jsonl", "a") as fh:
-            for sid, err in failed.items():
-                fh.write(json.dumps({"sample_id": sid, "error": err}) + "\n")
+
+    def record(row: dict) -> None:
+        # appended as each sample finishes, so that a run stopped at any point keeps its index
+        name = "failures.jsonl" if "error" in row else "index.jsonl"
+        line = {"sample_id": row["sample_id"], "error": row["error"]} if "error" in row else row
+        with open(root / name, "a") as fh:
+            fh.write(json.dumps(line) + "\n")
+
+    rows, failed, retried = runner(todo, root, worker, workers, retries, pool, _Progress(progress, record))
     by_class = Counter(r["class"] for r in rows)
     return GenerateReport(len(rows), skipped, failed, retried, time.perf_counter() - start, by_class)
+
+
+class _Progress:
+    """The caller's progress callback plus the per-sample recorder."""
+
+    def __init__(self, callback, record):
+        self.callback, self.record = callback, record
+
+    def __bool__(self) -> bool:
+        return self.callback is not None
+
+    def __call__(self, done, total, sample_id):
+        self.callback(done, total, sample_id)
 
 
 def _collect(todo, submit, next_done, retries, progress):
@@ -131,6 +146,8 @@ def _collect(todo, submit, next_done, retries, progress):
             failed[spec.sample_id] = row["error"]
         else:
             rows.append(row)
+        if isinstance(progress, _Progress):
+            progress.record(dict(row, sample_id=spec.sample_id))
         if progress:
             progress(done, len(todo), spec.sample_id)
     return rows, failed, sum(attempts.values())

@@ -3,7 +3,10 @@ sample folder and returns the sample's metadata (meta.json), which lists every
 file it wrote and how it was made.
 
 - ``pattern``: the sampled design, its drawing and its (flat, undraped) mesh.
-  Enough for pattern-side learning; the draped-and-rendered worker builds on it.
+  Enough for pattern-side learning.
+- ``draped``: all of that, plus the garment draped on a random body in the T-pose,
+  its canonical view, the drape moved into a random pose, and rendered views
+  (``dwnb.dataset.draped``).
 """
 from __future__ import annotations
 
@@ -52,4 +55,10 @@ def pattern_worker(spec: SampleSpec, folder: Path) -> dict:
     }
 
 
-WORKERS = {"pattern": pattern_worker}
+def _draped(spec: SampleSpec, folder: Path) -> dict:
+    from .draped import draped_worker
+
+    return draped_worker(spec, folder)
+
+
+WORKERS = {"pattern": pattern_worker, "draped": _draped}

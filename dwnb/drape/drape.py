@@ -35,7 +35,7 @@ from .placement import design_pose, placement_offset
 from .prepass import push_out_of_body
 from .waist import shrink_rest_shape, waist_triangles
 
-__all__ = ["DrapeConfig", "DrapeReport", "DrapeResult", "DrapeError", "drape"]
+__all__ = ["DrapeConfig", "DrapeReport", "DrapeResult", "DrapeError", "drape", "repose"]
 
 
 class DrapeError(RuntimeError):
@@ -50,6 +50,11 @@ class DrapeConfig:
     clearance      m, gap the pre-pass leaves between cloth and body (above the barrier's reach)
     sew_gap        m, a seam counts as sewn when every stitch pair is closer than this
     max_sew_steps  sewing steps before giving up (each step is dt long)
+    weld_gap       m, when the springs stop closing the seams (no 2% progress in 5 steps) and
+                   every gap is below this, the stitch pairs are welded (merged at their
+                   mean) if that leaves the garment intersection-free and within the
+                   strain limit; coarse corners where four panels meet (armpits, crotch)
+                   otherwise stay a few mm open against the strain limit
     pose_seconds   s, how long the body takes from the design pose to the target pose
     settle_speed   m/s, the drape is at rest when no vertex moves faster
     max_settle_steps
@@ -62,6 +67,7 @@ class DrapeConfig:
     clearance: float = 0.004
     sew_gap: float = 1e-3
     max_sew_steps: int = 60
+    weld_gap: float = 0.01
     pose_seconds: float = 1.0
     settle_speed: float = 0.01
     max_settle_steps: int = 50
@@ -69,12 +75,17 @@ class DrapeConfig:
     waist_factor: float = 0.95
     keep_frames: bool = False
     material: ClothMaterial = field(default_factory=ClothMaterial)
-    settings: SolverSettings = field(default_factory=SolverSettings)
+    # Stitch springs 20x Codim-IPC's 1000 N/m: at 1 N/mm the corners where three or four
+    # panels meet (armpits, shoulder points) stayed 5-9 mm open against the strain limit
+    # on a tee meshed at 8 cm; at 20 N/mm they close to under 2 mm and are then welded.
+    settings: SolverSettings = field(default_factory=lambda: SolverSettings(spring_stiffness=2e4))
 
 
 @dataclass(frozen=True)
 class DrapeReport:
-    """What a drape did (times in s, distances in m)."""
+    """What a drape did (times in s, distances in m). max_stitch_gap is the largest
+    gap when the seams were welded (after that the seams are closed: welded vertices
+    are one vertex of the solver's mesh)."""
 
     wall_time: float
     frames: int
@@ -102,6 +113,8 @@ class DrapeResult:
     body            the body in the target pose; ``design_body`` where sewing happened
     frames          (#frames, #V, 3) positions after every step when kept, else None
     report          DrapeReport
+    rest_positions  (#F, 3, 2) rest shape the solver used (waist shrink included), for repose
+    weld            (#V,) the vertex each vertex was welded to when the seams were closed
     """
 
     garments: tuple
@@ -112,6 +125,8 @@ class DrapeResult:
     design_body: object
     report: DrapeReport
     frames: np.ndarray | None = None
+    rest_positions: np.ndarray | None = None
+    weld: np.ndarray | None = None
 
     def garment_vertices(self, i: int = 0) -> np.ndarray:
         start = self.offsets[i]
@@ -216,28 +231,46 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
     # 3. sew, layer by layer: earlier (lower) layers are fitted first and then held
     t0 = time.perf_counter()
     done_layers = []
+    welded_pairs = [np.zeros((0, 2), dtype=np.int64)]
+    notes = []
     for li, (g, o) in enumerate(zip(garments, offsets)):
         sl = slice(o, o + g.num_vertices)
         obstacles = [(BV, BF)] + [(X[s], F_local) for s, F_local in done_layers]
         solver = ClothSolver(X[sl], g.faces, g.rest_positions, springs=g.stitch_pairs, obstacles=obstacles,
                              material=config.material, settings=config.settings)
+        history = []
         for step in range(config.max_sew_steps):
             figures = solver.step()
             x = solver.positions
             record(figures, np.concatenate([X[:o], x, X[o + g.num_vertices:]]))
             tick("sew", step + 1, config.max_sew_steps)
-            if _stitch_gap(x, g.stitch_pairs) < config.sew_gap:
+            history.append(_stitch_gap(x, g.stitch_pairs))
+            if history[-1] < config.sew_gap:
                 break
+            if len(history) > 5 and history[-1] < config.weld_gap and history[-1] > 0.98 * min(history[-6:-1]):
+                break  # the springs have stopped closing it: weld below
+        if _weld_layer(solver, g, config, record, tick, X, o):
+            welded_pairs.append(g.stitch_pairs + o)
+        else:
+            notes.append(f"{g.pattern.name}: seams held by the springs, not welded (welding path blocked; largest "
+                         f"gap {_stitch_gap(solver.positions, g.stitch_pairs) * 1000:.2f} mm)")
         X[sl] = solver.positions
         done_layers.append((sl, g.faces))
     gap = _stitch_gap(X, pairs)
-    if gap >= config.sew_gap * 2:
+    if gap >= config.weld_gap:
         raise DrapeError(f"sewing: the largest stitch gap is still {gap * 1000:.1f} mm after "
-                         f"{config.max_sew_steps} steps")
+                         f"{config.max_sew_steps} steps (weld_gap {config.weld_gap * 1000:.1f} mm)")
+    if gap >= 2 * config.sew_gap:
+        raise DrapeError(f"sewing: the largest stitch gap is {gap * 1000:.1f} mm and welding it is blocked")
     seconds["sew"] = time.perf_counter() - t0
+    weld = weld_map(len(X), np.concatenate(welded_pairs))
+    if _intersects(X, F, pairs, BV, BF):
+        raise DrapeError(f"sewing: welding the seams (largest gap {gap * 1000:.1f} mm) would make the garment "
+                         "intersect itself or the body")
+    if len(np.concatenate(welded_pairs)):
+        notes.append("seams welded (collision-free) once the springs had closed them")
 
     # 4. lower garments' waists grip
-    notes = []
     for g, o, kind in zip(garments, offsets, kinds):
         if kind == "lower" and config.waist_factor < 1:
             sl = slice(o, o + g.num_vertices)
@@ -248,44 +281,173 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
                                          config.material.strain_limit)
             notes.append(f"{g.pattern.name}: {len(ids)} waist triangles shrunk to {config.waist_factor:g}")
 
-    # 5. move the body, then settle (all layers together, self-collision on)
-    t0 = time.perf_counter()
-    solver = ClothSolver(X, F, rest, springs=pairs, obstacles=[(BV, BF)], material=config.material,
-                         settings=config.settings)
-    dt = config.settings.dt
-    n_pose = max(1, math.ceil(config.pose_seconds / dt)) if target_pose is not None else 0
-    end_body = design_body
-    for k in range(1, n_pose + 1):
-        end_body = make_body(shape, interpolate_poses(design_body.pose, target_pose, k / n_pose))
-        figures = solver.step(obstacle_vertices=end_body.skin[0])
-        record(figures, solver.positions)
-        tick("pose", k, n_pose)
-    seconds["pose"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    settled = False
-    for k in range(1, config.max_settle_steps + 1):
-        figures = solver.step()
-        record(figures, solver.positions)
-        tick("settle", k, config.max_settle_steps)
-        if figures.max_speed < config.settle_speed:
-            settled = True
-            break
-    if not settled:
-        notes.append(f"not settled after {config.max_settle_steps} steps (last max speed {figures.max_speed:.3f} m/s)")
-    seconds["settle"] = time.perf_counter() - t0
+    # 5. move the body, then settle (all layers together, self-collision on), on the welded garment
+    sewn = _Welded(X, F, weld)
+    solver = ClothSolver(sewn.vertices, sewn.faces, rest, springs=sewn.springs(pairs), obstacles=[(BV, BF)],
+                         material=config.material, settings=config.settings)
+    end_body = _move_and_settle(solver, shape, design_body, target_pose, config, record, tick, seconds, notes,
+                                sewn.expand)
 
-    X = solver.positions
+    X = sewn.expand(solver.positions)
     EV, EF = end_body.skin
-    crossing = has_intersections(X, F, [(EV, EF)])
+    crossing = _intersects(X, F, pairs, EV, EF)
     on_body = _on_body(X, garments, offsets, kinds, end_body)
     report = DrapeReport(
         wall_time=time.perf_counter() - start, frames=steps,
         newton_iterations=iterations, min_distance=float(min_dist), intersecting_pairs=int(crossing),
-        max_strain=float(max_strain), max_stitch_gap=_stitch_gap(X, pairs), on_body=on_body,
+        max_strain=float(max_strain), max_stitch_gap=float(gap), on_body=on_body,
         stage_seconds={k: round(v, 3) for k, v in seconds.items()}, garments=len(garments), vertices=len(X),
         notes=tuple(notes))
     return DrapeResult(tuple(garments), X, F, tuple(offsets), end_body, design_body, report,
-                       np.stack(frames) if config.keep_frames and frames else None)
+                       np.stack(frames) if config.keep_frames and frames else None, rest, weld)
+
+
+def _weld_layer(solver, g, config, record, tick, X, o, attempts: int = 4) -> bool:
+    """Closes one layer's remaining seam gaps: every welded group moves to its mean,
+    along a straight path the solver's CCD allows (so nothing passes through the body,
+    another layer or the garment on the way); a blocked path moves as far as it is
+    safe and sews two more steps before trying again."""
+    weld = weld_map(g.num_vertices, g.stitch_pairs)
+    for attempt in range(attempts):
+        x = solver.positions
+        target = _weld_positions(x, weld)
+        dx = target - x
+        if not np.abs(dx).max() > 0:
+            return True
+        alpha = solver.collision_free_step(dx)
+        if alpha >= 1.0:
+            solver.set_state(target, np.zeros_like(target))
+            return True
+        solver.set_state(x + 0.9 * alpha * dx, np.zeros_like(x))
+        for _ in range(2):
+            figures = solver.step()
+            record(figures, np.concatenate([X[:o], solver.positions, X[o + g.num_vertices:]]))
+            tick("sew", 0, 0)
+    return False
+
+
+class _Welded:
+    """The sewn garment as the solver sees it: each group of welded vertices one vertex."""
+
+    def __init__(self, X, F, weld):
+        self.keep, self.index = np.unique(weld, return_inverse=True)
+        self.vertices = np.asarray(X)[self.keep]
+        self.faces = self.index[np.asarray(F)]
+
+    def expand(self, x):
+        return np.asarray(x)[self.index]
+
+    def springs(self, pairs) -> np.ndarray:
+        """The stitch pairs that were not welded, in the welded mesh's vertex ids."""
+        p = self.index[np.asarray(pairs, dtype=np.int64).reshape(-1, 2)]
+        return p[p[:, 0] != p[:, 1]]
+
+
+def _weld_positions(X, weld) -> np.ndarray:
+    """Every vertex of a welded group moved to the group's mean."""
+    X = np.asarray(X, dtype=np.float64)
+    acc = np.zeros_like(X)
+    np.add.at(acc, weld, X)
+    count = np.bincount(weld, minlength=len(X))[:, None]
+    mean = acc / np.maximum(count, 1)
+    return mean[weld]
+
+
+def _move_and_settle(solver, shape, start_body, target_pose, config, record, tick, seconds, notes,
+                     expand=lambda x: x):
+    """Moves the body (a kinematic obstacle) from start_body's pose to target_pose over
+    config.pose_seconds (no motion when they are the same pose), then steps until the
+    fastest vertex is slower than config.settle_speed. Returns the final body."""
+    from ..body import interpolate_poses, make_body
+
+    t0 = time.perf_counter()
+    dt = config.settings.dt
+    moves = target_pose is not None and not np.allclose(target_pose.rotvecs, start_body.pose.rotvecs)
+    n_pose = max(1, math.ceil(config.pose_seconds / dt)) if moves else 0
+    end_body = start_body
+    for k in range(1, n_pose + 1):
+        end_body = make_body(shape, interpolate_poses(start_body.pose, target_pose, k / n_pose))
+        figures = solver.step(obstacle_vertices=end_body.skin[0])
+        record(figures, expand(solver.positions))
+        tick("pose", k, n_pose)
+    seconds["pose"] = seconds.get("pose", 0.0) + time.perf_counter() - t0
+    t0 = time.perf_counter()
+    settled = False
+    figures = None
+    for k in range(1, config.max_settle_steps + 1):
+        figures = solver.step()
+        record(figures, expand(solver.positions))
+        tick("settle", k, config.max_settle_steps)
+        if figures.max_speed < config.settle_speed:
+            settled = True
+            break
+    if not settled and figures is not None:
+        notes.append(f"not settled after {config.max_settle_steps} steps (last max speed {figures.max_speed:.3f} m/s)")
+    seconds["settle"] = seconds.get("settle", 0.0) + time.perf_counter() - t0
+    return end_body
+
+
+def repose(result: DrapeResult, pose, config: DrapeConfig = DrapeConfig(),
+           progress: Callable[[str, int, int], object] | None = None) -> DrapeResult:
+    """Continues a drape: moves ``result``'s body from its pose to ``pose`` (a name or
+    a Pose) with the garment on it, by simulation (the body a kinematic obstacle, as in
+    drape's stage 5), then settles. Cheaper than draping again: nothing is placed,
+    pre-passed or sewn. The report counts only this continuation's work."""
+    if result.rest_positions is None:
+        raise ValueError("repose: the result carries no rest shape (made by an older dwnb)")
+    target_pose = named_pose_of(pose)
+    start = time.perf_counter()
+    seconds: dict[str, float] = {}
+    notes: list[str] = []
+    stats = {"steps": 0, "iterations": 0, "min_dist": math.inf, "max_strain": 0.0}
+    frames: list[np.ndarray] = []
+
+    def record(figures, x):
+        stats["steps"] += 1
+        stats["iterations"] += figures.newton_iterations
+        stats["min_dist"] = min(stats["min_dist"], figures.min_distance)
+        stats["max_strain"] = max(stats["max_strain"], figures.max_strain)
+        if config.keep_frames:
+            frames.append(x.copy())
+
+    def tick(stage, step, total_steps):
+        if progress is not None and progress(stage, step, total_steps) is False:
+            raise DrapeError(f"cancelled during {stage}")
+
+    pairs = np.concatenate([g.stitch_pairs + o for g, o in zip(result.garments, result.offsets)])
+    BV, BF = result.body.skin
+    weld = result.weld if result.weld is not None else weld_map(len(result.vertices), pairs)
+    sewn = _Welded(result.vertices, result.faces, weld)
+    solver = ClothSolver(sewn.vertices, sewn.faces, result.rest_positions, springs=sewn.springs(pairs),
+                         obstacles=[(BV, BF)],
+                         material=config.material, settings=config.settings)
+    end_body = _move_and_settle(solver, result.body.shape, result.body, target_pose, config, record, tick, seconds,
+                                notes, sewn.expand)
+    X = sewn.expand(solver.positions)
+    EV, EF = end_body.skin
+    kinds = [placement_offset(g.pattern, g.vertices, result.design_body)[1] for g in result.garments]
+    report = DrapeReport(
+        wall_time=time.perf_counter() - start, frames=stats["steps"], newton_iterations=stats["iterations"],
+        min_distance=float(stats["min_dist"]), intersecting_pairs=int(_intersects(X, result.faces, pairs, EV, EF)),
+        max_strain=float(stats["max_strain"]), max_stitch_gap=result.report.max_stitch_gap,
+        on_body=_on_body(X, result.garments, result.offsets, kinds, end_body),
+        stage_seconds={k: round(v, 3) for k, v in seconds.items()}, garments=len(result.garments), vertices=len(X),
+        notes=tuple(notes))
+    return DrapeResult(result.garments, X, result.faces, result.offsets, end_body, result.design_body, report,
+                       np.stack(frames) if config.keep_frames and frames else None, result.rest_positions, weld)
+
+
+def named_pose_of(pose):
+    from ..body import named_pose
+
+    return named_pose(pose) if isinstance(pose, str) else pose
+
+
+def _intersects(X, F, pairs, BV, BF) -> bool:
+    """The exact test on the sewn garment: stitch pairs welded (a seam's two sides are
+    one edge of the garment), against itself and the body."""
+    rep = weld_map(len(X), pairs)
+    return has_intersections(X, rep[F], [(BV, BF)])
 
 
 def _on_body(X, garments, offsets, kinds, body, tolerance: float = 0.04) -> bool:

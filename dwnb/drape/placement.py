@@ -29,7 +29,7 @@ import numpy as np
 
 from ..proximity import ProximityScene
 
-__all__ = ["SOURCE_FRAMES", "Landmarks", "body_landmarks", "design_pose", "placement_offset", "garment_kind"]
+__all__ = ["SOURCE_FRAMES", "Landmarks", "body_landmarks", "design_frame", "design_pose", "placement_offset", "garment_kind"]
 
 CM = 0.01
 
@@ -56,14 +56,21 @@ class Landmarks:
     centre_x: float
 
 
+def design_frame(pattern) -> str:
+    """The source body frame a pattern's panels are placed in: its file's format, or the
+    ``design_frame`` property a pattern converted from another format keeps."""
+    frame = pattern.properties.get("design_frame", pattern.source_format)
+    return frame if frame in SOURCE_FRAMES else "neuraltailor"
+
+
 def design_pose(pattern) -> str:
     """The named pose the pattern's garment was designed around."""
-    return SOURCE_FRAMES.get(pattern.source_format, SOURCE_FRAMES["neuraltailor"]).pose
+    return SOURCE_FRAMES[design_frame(pattern)].pose
 
 
 def garment_kind(pattern, top_y_cm: float) -> str:
     """'upper' when the garment's top is above its source body's mid-torso, else 'lower'."""
-    frame = SOURCE_FRAMES.get(pattern.source_format, SOURCE_FRAMES["neuraltailor"])
+    frame = SOURCE_FRAMES[design_frame(pattern)]
     return "upper" if top_y_cm > (frame.shoulder_y + frame.waist_y) / 2 else "lower"
 
 
@@ -100,7 +107,7 @@ def placement_offset(pattern, vertices_m: np.ndarray, body) -> tuple[np.ndarray,
     top_cm = float(vertices_m[:, 1].max()) / CM
     kind = garment_kind(pattern, top_cm)
     marks = body_landmarks(body)
-    frame = SOURCE_FRAMES.get(pattern.source_format, SOURCE_FRAMES["neuraltailor"])
+    frame = SOURCE_FRAMES[design_frame(pattern)]
     target = marks.shoulder_y if kind == "upper" else marks.waist_y
     source = (frame.shoulder_y if kind == "upper" else frame.waist_y) * CM
     dy = target - source

@@ -366,6 +366,14 @@ def pattern_to_dict(pattern: Pattern, format: str = "garmentcode", units_in_mete
     properties["curvature_coords"] = "relative"
     properties["units_in_meter"] = _num(units_in_meter)
     properties.setdefault("normalize_panel_translation", False)
+    # The body frame the panels are placed in follows the source, not the file format:
+    # a NeuralTailor pattern written as GarmentCode JSON still sits on NeuralTailor's
+    # body (dwnb.drape.placement reads this key back).
+    frame = pattern.properties.get("design_frame", pattern.source_format)
+    if frame != format:
+        properties["design_frame"] = frame
+    else:
+        properties.pop("design_frame", None)
     data = {
         "pattern": {"panels": panels, "stitches": stitches, "panel_order": list(pattern.panels)},
         "parameters": _scale_parameters(pattern.parameters, float(units_in_meter) / source_units),

@@ -1,0 +1,65 @@
+"""`dwnb run IMAGE --out DIR`: the whole pipeline on one photo."""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+CANONICALISERS = ("offline", "gemini", "openai")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("run", help="photo -> sewing pattern and draped garment (the whole pipeline, offline by default)")
+    p.add_argument("image", type=Path, help="photo of a dressed person (PNG, JPEG, ...)")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR")
+    p.add_argument("--canonicaliser", choices=CANONICALISERS, default="offline",
+                   help="offline pose-driven warp (default), or a hosted image model configured by environment "
+                        "variables (docs/pipeline.md)")
+    p.add_argument("--max-edge", type=float, default=4.0, metavar="CM", help="drape mesh resolution (default 4 cm)")
+    p.add_argument("--no-drape", action="store_true", help="stop after the pattern (no cloth simulation)")
+    p.add_argument("--index", type=Path, default=None, help="retrieval index (default: the one shipped with dwnb)")
+    p.set_defaults(func=run)
+
+
+def _canonicaliser(name: str):
+    if name == "offline":
+        return None
+    from ..vlm import GeminiCanonicaliser, OpenAICanonicaliser
+
+    return GeminiCanonicaliser() if name == "gemini" else OpenAICanonicaliser()
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..drape import DrapeConfig
+    from ..model.retrieval import RetrievalPredictor
+    from ..pipeline import Pipeline
+
+    if not args.image.is_file():
+        raise ValueError(f"{args.image}: no such file")
+    pipe = Pipeline(canonicaliser=_canonicaliser(args.canonicaliser),
+                    predictor=RetrievalPredictor(args.index) if args.index else None,
+                    drape_config=DrapeConfig(max_edge=args.max_edge), drape=not args.no_drape)
+    start = time.perf_counter()
+    tty = sys.stderr.isatty()
+
+    def progress(stage, k, n):
+        line = f"[{time.perf_counter() - start:6.1f} s] {stage} {k}/{n}"
+        print("\r" + line + "\033[K" if tty else line, end="" if tty else "\n", file=sys.stderr, flush=True)
+
+    result = pipe.run(args.image, progress=progress)
+    if tty:
+        print(file=sys.stderr)
+    files = result.save(args.out)
+    p = result.prediction
+    print(f"{args.image.name}: {p.method}: {p.garment_class} ({p.pattern.name}, scale {p.scale:.3f}); "
+          f"total {result.total_seconds:.1f} s (" +
+          ", ".join(f"{k} {v:.1f} s" for k, v in result.seconds.items()) + ")")
+    if result.drape is not None:
+        r = result.drape.report
+        print(f"drape: {r.vertices} vertices, {r.frames} steps, intersecting pairs {r.intersecting_pairs}, "
+              f"min distance {r.min_distance * 1000:.2f} mm, on body {r.on_body}")
+    for stage, msg in result.errors.items():
+        print(f"warning: {stage} failed: {msg}", file=sys.stderr)
+    print(f"wrote {args.out}/: " + ", ".join(files))
+    return 0

@@ -1,0 +1,196 @@
+"""The ``draped`` worker: a sampled design draped on a random body and rendered.
+
+For one SampleSpec it writes, beside the ``pattern`` worker's files:
+
+- ``body.json``: the anny shape (random phenotypes) and the pose of the views;
+- ``garment_tpose.obj``: the garment sewn and draped by the cloth solver on that
+  body in the T-pose (the design pose of NeuralTailor templates), intersection-free;
+- ``canonical.png`` / ``canonical_mask.png``: the canonical front view in the T-pose
+  (``dwnb.canonical.canonical_camera``) over a plain background, the target of
+  canonicalisation, and its garment mask;
+- ``garment_posed.obj``: the same drape carried into a random pose of the library by
+  simulation (``dwnb.drape.repose``: the body moves as a kinematic obstacle with the
+  garment on it, then the cloth settles), also checked intersection-free;
+- ``view_<k>.png`` / ``view_<k>_mask.png`` (k < views): that posed drape rendered
+  from random viewpoints of the paper's kinds (``appearance.VIEW_KINDS``) with a
+  random garment colour or texture, skin tone, underclothes, background and lights;
+  the masks are the garment's pixels (255) and the person's other pixels (128).
+
+meta.json records the cameras (K, R, t), looks, drape reports and how each image was
+made. Draping is the cost; see docs/benchmarks.md ("Dataset").
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..templates import TEMPLATE_CLASSES
+from .layout import SampleSpec
+
+__all__ = ["draped_worker", "VIEW_POSES", "random_shape"]
+
+# The pose library of the views (the paper's standing, walking, arms crossed, hands on
+# hips, ... ; t_pose is the canonical view's own).
+VIEW_POSES = ("a_pose", "arms_down", "walking", "arms_crossed", "hands_on_hips", "arms_forward", "arm_raised",
+              "contrapposto", "stride")
+
+
+def random_shape(rng: np.random.Generator):
+    """A random adult anny shape: gender anywhere, age young adult to old, muscle,
+    weight and proportions around the average, height anywhere in anny's range."""
+    from ..body import Shape
+
+    return Shape(gender=rng.uniform(0, 1), age=rng.uniform(0.5, 0.9), muscle=rng.uniform(0.25, 0.75),
+                 weight=rng.uniform(0.25, 0.75), height=rng.uniform(0.2, 0.8), proportions=rng.uniform(0.3, 0.7))
+
+
+def _mask_png(path: Path, object_id: np.ndarray, garment_id: int) -> None:
+    from PIL import Image
+
+    m = np.zeros(object_id.shape, np.uint8)
+    m[object_id >= 0] = 128
+    m[object_id == garment_id] = 255
+    Image.fromarray(m, "L").save(path)
+
+
+def _save_rgb(path: Path, rgb: np.ndarray) -> None:
+    from PIL import Image
+
+    Image.fromarray(rgb, "RGB").save(path)
+
+
+def _camera_dict(cam) -> dict:
+    return {"K": cam.K.tolist(), "R": cam.R.tolist(), "t": cam.t.tolist(), "width": cam.width,
+            "height": cam.height}
+
+
+def _export_draped(garment, vertices, path: Path) -> None:
+    import dataclasses
+
+    dataclasses.replace(garment, vertices=np.asarray(vertices)).export(path)
+
+
+def draped_worker(spec: SampleSpec, folder: Path) -> dict:
+    from ..body import make_body, named_pose
+    from ..canonical import CANONICAL_BACKGROUND, canonical_camera
+    from ..cloth import SolverSettings
+    from ..drape import DrapeConfig, DrapeError, drape, repose
+    from ..garment import mesh_pattern
+    from ..pattern import Pattern
+    from ..render import RenderMesh, render
+    from .appearance import body_look, garment_look, random_background, random_lights, random_view
+    from .workers import pattern_worker
+
+    meta = pattern_worker(spec, folder)
+    s = spec.settings
+    size = int(s.get("image_size", 256))
+    supersample = int(s.get("supersample", 2))
+    max_edge = float(s.get("max_edge", 2.0))
+    rng = np.random.default_rng([spec.seed, list(TEMPLATE_CLASSES).index(spec.garment_class), spec.index, 1])
+    shape = random_shape(rng)
+    pose_name = str(rng.choice(VIEW_POSES))
+    pattern = Pattern.load(folder / "pattern.json")
+    garment = mesh_pattern(pattern, max_edge=max_edge)
+    config = DrapeConfig(max_edge=max_edge, max_settle_steps=int(s.get("max_settle_steps", 20)),
+                         settle_speed=float(s.get("settle_speed", 0.05)),
+                         pose_seconds=float(s.get("pose_seconds", 0.6)),
+                         settings=SolverSettings(max_step_seconds=float(s.get("max_step_seconds", 120.0))))
+    t_body = make_body(shape, named_pose("t_pose"))
+    times = {}
+    t0 = time.perf_counter()
+    try:
+        draped = drape(garment, body=t_body, pose=None, config=config)
+    except DrapeError as exc:
+        raise RuntimeError(f"drape in T-pose: {exc}") from None
+    times["drape_tpose"] = time.perf_counter() - t0
+    rep = draped.report
+    if rep.intersecting_pairs or not rep.on_body:
+        raise RuntimeError(f"drape in T-pose: intersecting={rep.intersecting_pairs}, on_body={rep.on_body}")
+    _export_draped(garment, draped.vertices, folder / "garment_tpose.obj")
+
+    look = garment_look(rng, garment)
+    look_kwargs = {k: v for k, v in look.items() if k in ("color", "uv", "texture")}
+    t0 = time.perf_counter()
+    # canonical view: plain background, neutral look of the body, the garment's own look
+    t_colours, body_desc = body_look(rng, t_body)
+    cam = canonical_camera(t_body, size=size)
+    bg = tuple(c / 255 for c in CANONICAL_BACKGROUND)
+    res = render([RenderMesh(t_body.vertices, t_body.faces, colors=t_colours),
+                  RenderMesh(draped.vertices, draped.faces, **look_kwargs)], cam, shading="phong", specular=0.05,
+                 background=bg, supersample=supersample)
+    _save_rgb(folder / "canonical.png", res.rgb)
+    _mask_png(folder / "canonical_mask.png", res.object_id, 1)
+    times["render_canonical"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    try:
+        posed = repose(draped, pose_name, config=config)
+    except DrapeError as exc:
+        raise RuntimeError(f"repose to {pose_name}: {exc}") from None
+    times["repose"] = time.perf_counter() - t0
+    prep = posed.report
+    if prep.intersecting_pairs:
+        raise RuntimeError(f"repose to {pose_name}: the garment intersects ({prep.intersecting_pairs})")
+    _export_draped(garment, posed.vertices, folder / "garment_posed.obj")
+
+    t0 = time.perf_counter()
+    body = posed.body
+    colours = t_colours  # anny keeps its vertex order across poses: the same look
+    views = []
+    for k in range(spec.views):
+        cam, view_desc = random_view(rng, np.concatenate([body.vertices, posed.vertices]), size=size)
+        lights, ambient, light_desc = random_lights(rng, cam)
+        background, bg_desc = random_background(rng, size * supersample, size * supersample)
+        res = render([RenderMesh(body.vertices, body.faces, colors=colours),
+                      RenderMesh(posed.vertices, posed.faces, **look_kwargs)], cam, shading="phong",
+                     lights=lights, ambient=ambient, specular=float(rng.uniform(0.02, 0.2)),
+                     background=(0.5, 0.5, 0.5), supersample=supersample)
+        rgb = _composite(res, background, supersample)
+        _save_rgb(folder / f"view_{k}.png", rgb)
+        _mask_png(folder / f"view_{k}_mask.png", res.object_id, 1)
+        views.append({"image": f"view_{k}.png", "mask": f"view_{k}_mask.png", "camera": _camera_dict(cam),
+                      "view": view_desc, "light": light_desc, "background": bg_desc,
+                      "made_by": f"garment_posed.obj (T-pose drape moved to {pose_name} by simulation) rendered "
+                                 "with dwnb.render (Embree), phong shading"})
+    times["render_views"] = time.perf_counter() - t0
+
+    files = dict(meta["files"])
+    files.update({
+        "body.json": "anny shape (phenotypes) and the views' pose",
+        "garment_tpose.obj": "the garment sewn and draped on the body in the T-pose (metres, y up, atlas UVs)",
+        "canonical.png": "canonical front view in the T-pose (dwnb.canonical.canonical_camera), plain background",
+        "canonical_mask.png": "its mask: 255 garment, 128 the rest of the person, 0 background",
+        "garment_posed.obj": f"the T-pose drape moved into {pose_name} by simulation (dwnb.drape.repose)",
+    })
+    for v in views:
+        files[v["image"]] = "a random view of the posed drape"
+        files[v["mask"]] = "its mask: 255 garment, 128 the rest of the person, 0 background"
+    from .layout import write_json
+
+    write_json(folder / "body.json", {"model": t_body.model, "shape": shape.to_dict(), "pose": pose_name,
+                                      "height_m": round(t_body.height, 4)})
+    meta.update({
+        "files": files,
+        "body": {"shape": shape.to_dict(), "pose": pose_name, "height_m": round(t_body.height, 4)},
+        "look": {"garment": look["description"], "body": body_desc},
+        "canonical": {"image": "canonical.png", "mask": "canonical_mask.png",
+                      "camera": _camera_dict(canonical_camera(t_body, size=size)),
+                      "made_by": "garment_tpose.obj rendered with dwnb.render (Embree) through canonical_camera"},
+        "views": views,
+        "drape": {"tpose": rep.to_dict(), "posed": prep.to_dict(), "max_edge_cm": max_edge},
+        "seconds": {k: round(v, 3) for k, v in times.items()},
+    })
+    return meta
+
+
+def _composite(res, background: np.ndarray, supersample: int) -> np.ndarray:
+    """res.rgb (rendered over grey) with the background put behind it by the coverage alpha."""
+    h, w = res.alpha.shape
+    bg = background.reshape(h, supersample, w, supersample, 3).mean(axis=(1, 3)) if supersample > 1 else background
+    a = res.alpha[..., None].astype(np.float64)
+    fg = res.rgb.astype(np.float64) / 255
+    # res.rgb = a * colour + (1 - a) * grey; recover a * colour and recomposite
+    out = fg - (1 - a) * 0.5 + (1 - a) * bg
+    return np.clip(np.round(out * 255), 0, 255).astype(np.uint8)
