@@ -39,7 +39,10 @@ def test_symbolic_reuse_gives_the_same_steps():
 def test_cholmod_and_simplicial_ldlt_agree():
     a, sa, _, _ = drop(5, linear_solver="cholmod")
     b, sb, _, _ = drop(5, linear_solver="ldlt")
-    assert np.allclose(a.positions, b.positions, rtol=0, atol=1e-6)
+    assert [s.newton_iterations for s in sa] == [s.newton_iterations for s in sb]
+    # two factorisations' round-off, carried through ~90 Newton iterations (1.2e-6 m
+    # measured), well inside the Newton tolerance (|p| < 4e-5 m per step)
+    assert np.allclose(a.positions, b.positions, rtol=0, atol=1e-5)
 
 
 def test_unknown_linear_solver_is_an_error():

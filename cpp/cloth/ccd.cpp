@@ -10,17 +10,13 @@ namespace dwnb::cloth {
 
 namespace {
 double squared_distance(const std::array<Vec3, 4> &x, ContactKind kind) {
-  if (kind == ContactKind::FaceVertex) {
-    return point_triangle_distance(x[0], x[1], x[2], x[3], point_triangle_type(x[0], x[1], x[2], x[3]), Order::Value)
-        .squared_distance;
-  }
-  return edge_edge_distance(x[0], x[1], x[2], x[3], edge_edge_type(x[0], x[1], x[2], x[3]), Order::Value)
-      .squared_distance;
+  if (kind == ContactKind::FaceVertex) return point_triangle_squared_distance(x[0], x[1], x[2], x[3]);
+  return edge_edge_squared_distance(x[0], x[1], x[2], x[3]);
 }
 }  // namespace
 
 double additive_ccd(const std::array<Vec3, 4> &x0, const std::array<Vec3, 4> &dx0, ContactKind kind, double dmin,
-                    double tmax, double eta, int max_iterations) {
+                    double tmax, double eta, int max_iterations, double initial_squared_distance) {
   constexpr double inf = std::numeric_limits<double>::infinity();
   // Only relative motion matters: remove the mean displacement.
   const Vec3 mean = 0.25 * (dx0[0] + dx0[1] + dx0[2] + dx0[3]);
@@ -34,11 +30,14 @@ double additive_ccd(const std::array<Vec3, 4> &x0, const std::array<Vec3, 4> &dx
   }
   if (!(lp > 0)) return inf;
   const double dmin2 = dmin * dmin;
-  double d2 = squared_distance(x, kind);
+  double d2 = initial_squared_distance >= 0 ? initial_squared_distance : squared_distance(x, kind);
   double gap_sq = d2 - dmin2;  // (d - dmin)(d + dmin)
   if (!(gap_sq > 0)) return 0;
   double d = std::sqrt(d2);
   const double target = (1 - eta) * gap_sq / (d + dmin);
+  // The first step cannot close the gap: a pair whose first step already passes tmax
+  // is safe on [0, tmax] without evaluating another distance (most broad-phase pairs).
+  if (eta * gap_sq / ((d + dmin) * lp) > tmax) return inf;
   double t = 0;
   for (int it = 0; it < max_iterations; ++it) {
     const double step = eta * gap_sq / ((d + dmin) * lp);

@@ -18,7 +18,10 @@ namespace dwnb::cloth {
 // A time t* <= tmax such that the stencil stays farther than dmin from itself on
 // [0, t*], or +inf when it does so on all of [0, tmax]. 0 when it already starts
 // within dmin. max_iterations bounds the work: hitting it returns the (safe) time reached.
+// initial_squared_distance: the stencil's squared distance at x when the caller has it
+// (< 0: computed here).
 double additive_ccd(const std::array<Vec3, 4> &x, const std::array<Vec3, 4> &dx, ContactKind kind, double dmin,
-                    double tmax = 1.0, double eta = 0.9, int max_iterations = 1000000);
+                    double tmax = 1.0, double eta = 0.9, int max_iterations = 1000000,
+                    double initial_squared_distance = -1);
 
 }  // namespace dwnb::cloth

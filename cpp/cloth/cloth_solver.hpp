@@ -26,11 +26,10 @@
 #include "cloth/linear_solver.hpp"
 #include "cloth/membrane.hpp"
 
+#include "proximity/uniform_grid.hpp"
+
 namespace dwnb::proximity {
 class ProximityScene;
-class ElementBVH;
-class Device;
-struct TriangleMesh;
 }  // namespace dwnb::proximity
 
 namespace dwnb::cloth {
@@ -186,11 +185,16 @@ class ClothSolver {
   std::vector<FrictionStencil> friction_;
   double kappa_ = 0, kappa_min_ = 0, kappa_max_ = 0, bbox_diagonal_ = 1, average_mass_ = 0, free_mass_ = 0;
   std::unique_ptr<proximity::ProximityScene> scene_;
-  // CCD broad phase: element BVHs over boxes spanning the start and end of a step.
-  std::unique_ptr<proximity::Device> device_;
-  std::unique_ptr<proximity::TriangleMesh> swept_;
-  std::unique_ptr<proximity::ElementBVH> sv_, se_, sf_, ov_, oe_, of_;
-  std::uint64_t swept_version_ = 1;
+  // Sweep broad phase: per element set (cloth vertices, edges, faces, obstacle
+  // vertices, edges, faces) the boxes spanning the start and end of a step, and a
+  // uniform grid over the set being queried (solver_ccd.cpp).
+  struct SweepSets {
+    std::array<proximity::BoxSet, 6> boxes;
+    std::array<proximity::UniformGrid, 6> grids;  // a set's grid is rebuilt only when its boxes change
+    std::array<bool, 6> changed{true, true, true, true, true, true};
+    proximity::BoxSet scratch;
+  };
+  std::unique_ptr<SweepSets> sweep_sets_;
   StepStats *active_stats_ = nullptr;  // where evaluate() adds broad-phase time
   const std::vector<ContactStencil> *contact_candidates_ = nullptr;  // evaluate()'s stencils when set
   std::unique_ptr<NewtonLinearSolver> linear_solver_;

@@ -25,7 +25,8 @@ ClothSolver::ContactWork ClothSolver::time_contact_iteration(const double *dx_cl
     const ContactValue cv = contact_potential(c, X_.data(), barrier_, Order::Hessian);
     if (cv.value == 0) return;
     l.e += cv.value;
-    const Mat<12> H = project_psd<12>(cv.hessian);
+    const std::array<bool, 4> free{dof_[c.v[0]] >= 0, dof_[c.v[1]] >= 0, dof_[c.v[2]] >= 0, dof_[c.v[3]] >= 0};
+    const Mat<12> H = project_psd_free(cv.hessian, free);
     for (int a = 0; a < 4; ++a) {
       const int da = dof_[c.v[a]];
       if (da < 0) continue;

@@ -26,6 +26,8 @@ struct ContactStencil {
 
 // The stencil's squared distance at X (#V by 3 row-major, combined vertices).
 StencilDistance stencil_distance(const ContactStencil &c, const double *X, Order order);
+// The same squared distance alone (no derivatives, no 12 by 12 temporaries): for filters.
+double stencil_squared_distance(const ContactStencil &c, const double *X);
 
 struct ContactValue {
   double value = 0;  // b, without the barrier stiffness
@@ -35,6 +37,12 @@ struct ContactValue {
   double mollifier = 1;
   StencilDistance geometry;  // weights of the closest points, for friction
 };
+
+// The PSD projection of a stencil Hessian restricted to its free vertices (free[a]:
+// vertex a has DOFs), zero elsewhere: the block the Newton system sees, projected
+// on its own (3 by 3 for a cloth vertex against an obstacle face, 6 by 6 for a cloth
+// edge against an obstacle edge) instead of the whole 12 by 12.
+Mat<12> project_psd_free(const Mat<12> &hessian, const std::array<bool, 4> &free);
 
 // m * b(d^2 - dmin^2, 2 dmin dhat + dhat^2) and its derivatives (unprojected).
 ContactValue contact_potential(const ContactStencil &c, const double *X, const BarrierParams &params, Order order);

@@ -78,4 +78,29 @@ EdgeEdgeType edge_edge_type(const Vec3 &ea0, const Vec3 &ea1, const Vec3 &eb0, c
   return type;
 }
 
+double point_triangle_squared_distance(const Vec3 &p, const Vec3 &t0, const Vec3 &t1, const Vec3 &t2) {
+  const Vec3 u = t1 - t0, v = t2 - t0, w = p - t0;
+  const double uu = u.dot(u), uv = u.dot(v), vv = v.dot(v), wu = w.dot(u), wv = w.dot(v);
+  const double det = uu * vv - uv * uv;
+  if (det > 0) {
+    const double b = (vv * wu - uv * wv) / det, c = (uu * wv - uv * wu) / det;
+    if (b >= 0 && c >= 0 && b + c <= 1) return (w - b * u - c * v).squaredNorm();
+  }
+  int part;
+  return std::min({point_segment(p, t0, t1, part), point_segment(p, t1, t2, part), point_segment(p, t2, t0, part)});
+}
+
+double edge_edge_squared_distance(const Vec3 &ea0, const Vec3 &ea1, const Vec3 &eb0, const Vec3 &eb1) {
+  const Vec3 a = ea1 - ea0, b = eb1 - eb0, w = ea0 - eb0;
+  const double aa = a.dot(a), ab = a.dot(b), bb = b.dot(b), aw = a.dot(w), bw = b.dot(w);
+  const double det = aa * bb - ab * ab;
+  if (det > 1e-20 * aa * bb && det > 0) {
+    const double s = (ab * bw - bb * aw) / det, t = (aa * bw - ab * aw) / det;
+    if (s >= 0 && s <= 1 && t >= 0 && t <= 1) return (w + s * a - t * b).squaredNorm();
+  }
+  int part;
+  return std::min({point_segment(ea0, eb0, eb1, part), point_segment(ea1, eb0, eb1, part),
+                   point_segment(eb0, ea0, ea1, part), point_segment(eb1, ea0, ea1, part)});
+}
+
 }  // namespace dwnb::cloth

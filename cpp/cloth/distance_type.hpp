@@ -16,6 +16,12 @@ enum class EdgeEdgeType { EA0_EB0, EA0_EB1, EA1_EB0, EA1_EB1, EA_EB0, EA_EB1, EA
 PointTriangleType point_triangle_type(const Vec3 &p, const Vec3 &t0, const Vec3 &t1, const Vec3 &t2);
 EdgeEdgeType edge_edge_type(const Vec3 &ea0, const Vec3 &ea1, const Vec3 &eb0, const Vec3 &eb1);
 
+// The squared distances those types give, without derivatives or the type itself:
+// the fast path of CCD, the broad phase's filters and inactive-stencil tests (equal to
+// point_triangle_distance / edge_edge_distance of the classified type up to round-off).
+double point_triangle_squared_distance(const Vec3 &p, const Vec3 &t0, const Vec3 &t1, const Vec3 &t2);
+double edge_edge_squared_distance(const Vec3 &ea0, const Vec3 &ea1, const Vec3 &eb0, const Vec3 &eb1);
+
 // Parameter in [0, 1] of the closest point to p on segment [e0, e1] (0 for a zero-length segment).
 double segment_parameter(const Vec3 &p, const Vec3 &e0, const Vec3 &e1);
 

@@ -134,6 +134,8 @@ double ClothSolver::evaluate(const std::vector<double> &X, Order order, bool pro
       i -= ns;
       if (i < nc) {  // contact barrier
         const ContactStencil &c = contacts[i];
+        // most swept candidates are inactive: skip them on the bare distance
+        if (barrier_.offset(stencil_squared_distance(c, X.data())) >= barrier_.activation()) continue;
         ContactValue cv = contact_potential(c, X.data(), barrier_, order);
         if (cv.distance < barrier_.active_distance()) {
           acc.min_distance = std::min(acc.min_distance, cv.distance);
@@ -143,7 +145,10 @@ double ClothSolver::evaluate(const std::vector<double> &X, Order order, bool pro
         ElementValue<12> e;
         e.value = cv.value;
         e.gradient = cv.gradient;
-        if (h) e.hessian = project ? project_psd<12>(cv.hessian) : cv.hessian;
+        if (h) {
+          const std::array<bool, 4> free{dof_[c.v[0]] >= 0, dof_[c.v[1]] >= 0, dof_[c.v[2]] >= 0, dof_[c.v[3]] >= 0};
+          e.hessian = project ? project_psd_free(cv.hessian, free) : cv.hessian;
+        }
         scatter<4>(acc, c.v, e, kappa_, dof_, g, h, lower_only);
         continue;
       }

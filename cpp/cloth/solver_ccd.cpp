@@ -1,15 +1,21 @@
-// The element-BVH sweep shared by CCD and the contact broad phase. Boxes span each
-// element's positions at X and X + P, grown by dmin / 2 (CCD alone) or by
-// (dmin + dhat) / 2 (contact candidates too), so any pair that comes within that
-// distance anywhere on the segment has overlapping boxes. Narrow phase inside
-// Embree's parallel callback: additive CCD for moving pairs, and for candidates a
+// The sweep shared by CCD and the contact broad phase. Boxes span each element's
+// positions at X and X + P, grown by dmin / 2 (CCD alone) or by (dmin + dhat) / 2
+// (contact candidates too), so any pair that comes within that distance anywhere on
+// the segment has overlapping boxes; a uniform grid (proximity/uniform_grid.hpp),
+// rebuilt per sweep, finds them. Narrow phase in the same parallel loop: pairs
+// sharing a vertex are skipped first, then additive CCD for moving pairs (bounded by
+// the earliest impact found so far), and for candidates a
 // conservative distance bound (the distance changes by at most the ACCD motion
 // bound l_p along the segment) that drops pairs which can never become active.
 // One sweep per Newton iteration gives the CCD step bound and the stencils every
 // line-search trial and the next iteration evaluate.
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -17,8 +23,7 @@
 
 #include "cloth/ccd.hpp"
 #include "cloth/cloth_solver.hpp"
-#include "proximity/element_bvh.hpp"
-#include "proximity/triangle_mesh.hpp"
+#include "proximity/uniform_grid.hpp"
 
 namespace dwnb::cloth {
 
@@ -44,14 +49,61 @@ double ClothSolver::sweep(const std::vector<double> &X, const std::vector<double
                           std::vector<ContactStencil> *contacts) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t nt = n_ + m_;
-  std::vector<double> &sv = swept_->vertices;
-  for (std::size_t i = 0; i < 3 * nt; ++i) {
-    sv[i] = X[i];
-    sv[3 * nt + i] = P ? X[i] + (*P)[i] : X[i];
-  }
-  ++swept_version_;
   const double dmin = barrier_.dmin, eta = settings_.ccd_eta, active = barrier_.active_distance();
   const double margin = 0.5 * (contacts ? active : dmin);
+  // Per-vertex boxes of the segment X -> X + P, then each element's box over its
+  // vertices, grown by the margin: pairs within 2 margins anywhere on the segment overlap.
+  SweepSets &ss = *sweep_sets_;
+  std::vector<double> vlo(3 * nt), vhi(3 * nt);
+  for (std::size_t i = 0; i < 3 * nt; ++i) {
+    const double a = X[i], b = P ? X[i] + (*P)[i] : X[i];
+    vlo[i] = std::min(a, b) - margin;
+    vhi[i] = std::max(a, b) + margin;
+  }
+  auto element_boxes = [&](int set, const std::int32_t *elems, std::size_t count, int arity, std::int32_t offset) {
+    proximity::BoxSet &out = ss.scratch;
+    out.resize(count);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 512), [&](const tbb::blocked_range<std::size_t> &r) {
+      for (std::size_t e = r.begin(); e < r.end(); ++e) {
+        for (int k = 0; k < 3; ++k) {
+          double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+          for (int a = 0; a < arity; ++a) {
+            const std::size_t v = static_cast<std::size_t>(elems ? elems[arity * e + a] : static_cast<std::int32_t>(e) + offset);
+            lo = std::min(lo, vlo[3 * v + k]);
+            hi = std::max(hi, vhi[3 * v + k]);
+          }
+          out.lo[3 * e + k] = lo;
+          out.hi[3 * e + k] = hi;
+        }
+      }
+    });
+    // static obstacles keep their boxes, and so their grid, from sweep to sweep
+    proximity::BoxSet &kept = ss.boxes[set];
+    if (kept.lo != out.lo || kept.hi != out.hi) {
+      std::swap(kept, out);
+      ss.changed[set] = true;
+    }
+  };
+  enum Set { CV, CE, CF, OV, OE, OF };
+  element_boxes(CV, nullptr, n_, 1, 0);
+  element_boxes(CE, cloth_edges_.data(), cloth_edges_.size() / 2, 2, 0);
+  element_boxes(CF, faces_.data(), faces_.size() / 3, 3, 0);
+  if (m_) {
+    element_boxes(OV, nullptr, m_, 1, static_cast<std::int32_t>(n_));
+    element_boxes(OE, obstacle_edges_.data(), obstacle_edges_.size() / 2, 2, 0);
+    element_boxes(OF, obstacle_faces_.data(), obstacle_faces_.size() / 3, 3, 0);
+  }
+  auto element = [&](int set, std::size_t i, int k) -> std::int32_t {
+    switch (set) {
+      case CV: return static_cast<std::int32_t>(i);
+      case CE: return cloth_edges_[2 * i + k];
+      case CF: return faces_[3 * i + k];
+      case OV: return static_cast<std::int32_t>(n_ + i);
+      case OE: return obstacle_edges_[2 * i + k];
+      default: return obstacle_faces_[3 * i + k];
+    }
+  };
+  auto arity = [](int set) { return set == CV || set == OV ? 1 : (set == CE || set == OE ? 2 : 3); };
   auto moving = [&](const std::array<std::int32_t, 4> &v) {
     if (!P) return false;
     for (auto i : v)
@@ -63,74 +115,100 @@ double ClothSolver::sweep(const std::vector<double> &X, const std::vector<double
       if (dof_[i] >= 0) return true;
     return false;
   };
-  double alpha = 1.0;
-  if (contacts) contacts->clear();
-  auto run = [&](proximity::ElementBVH &a, proximity::ElementBVH &b, ContactKind kind, bool self, bool a_cloth,
-                 bool b_cloth) {
-    a.update(margin, swept_version_);
-    b.update(margin, swept_version_);
-    const int ha = a.arity() / 2, hb = b.arity() / 2;  // the first half of each element is its start copy
-    // Encoding of a kept pair's value: its time of impact if < 1, else 1 (a candidate only).
-    const auto hits = proximity::collide(a, b, [&](std::uint32_t i, std::uint32_t j) {
-      const std::int64_t *ea = a.element(i), *eb = b.element(j);
-      if (self) {
-        if (kind == ContactKind::EdgeEdge && i >= j) return -1.0;
-        for (int p = 0; p < ha; ++p)
-          for (int q = 0; q < hb; ++q)
-            if (ea[p] == eb[q]) return -1.0;
-      }
-      std::array<std::int32_t, 4> v;
-      int k = 0;
-      for (int p = 0; p < ha; ++p) v[k++] = static_cast<std::int32_t>(ea[p]);
-      for (int q = 0; q < hb; ++q) v[k++] = static_cast<std::int32_t>(eb[q]);
-      double t = std::numeric_limits<double>::infinity();
-      const bool mv = moving(v);
-      if (mv) {
-        std::array<Vec3, 4> x, dx;
-        for (int c = 0; c < 4; ++c) {
-          x[c] = row(X.data(), v[c]);
-          dx[c] = row(P->data(), v[c]);
-        }
-        t = additive_ccd(x, dx, kind, dmin, 1.0, eta);
-      }
-      if (t < 1.0) return t;
-      if (!contacts || !has_dof(v)) return -1.0;
-      ContactStencil c;
-      c.kind = kind;
-      c.v = v;
-      const double d2 = stencil_distance(c, X.data(), Order::Value).squared_distance;
-      const double reach = active + motion_bound(v, P, kind);
-      return d2 <= reach * reach ? 1.0 : -1.0;
-    });
-    for (const auto &h : hits) {
-      alpha = std::min(alpha, h.squared_distance);
-      if (!contacts) continue;
-      const std::uint32_t i = h.i, j = h.j;
-      const std::int64_t *ea = a.element(i), *eb = b.element(j);
-      ContactStencil c;
-      c.kind = kind;
-      int k = 0;
-      for (int p = 0; p < ha; ++p) c.v[k++] = static_cast<std::int32_t>(ea[p]);
-      for (int q = 0; q < hb; ++q) c.v[k++] = static_cast<std::int32_t>(eb[q]);
-      if (!has_dof(c.v)) continue;
-      if (kind == ContactKind::EdgeEdge) {
-        const double la = a_cloth ? cloth_edge_rest_sq_[i] : obstacle_edge_rest_sq_[i];
-        const double lb = b_cloth ? cloth_edge_rest_sq_[j] : obstacle_edge_rest_sq_[j];
-        c.eps_x = 1e-3 * la * lb;
-      }
-      contacts->push_back(c);
-    }
+  // The earliest time of impact so far, shared by the threads: ACCD of later pairs
+  // stops at it (ipctk does the same), which does not change the minimum.
+  std::atomic<double> earliest{1.0};
+  struct Hit {
+    std::array<std::int32_t, 4> v;
+    ContactKind kind;
+    double eps_x;
   };
+  tbb::enumerable_thread_specific<std::vector<Hit>> found;
+  auto run = [&](int sa, int sb, ContactKind kind, bool self) {
+    const proximity::BoxSet &A = ss.boxes[sa], &B = ss.boxes[sb];
+    if (!A.size() || !B.size()) return;
+    // the cell size rounded up to a power of 2^(1/4), so that it (and the grid) stays
+    // the same while the boxes barely change
+    const double h = std::exp2(std::ceil(4 * std::log2(proximity::UniformGrid::suggested_cell_size(B, A))) / 4);
+    proximity::UniformGrid &grid = ss.grids[sb];
+    if (ss.changed[sb] || grid.requested_cell_size() != h) {
+      grid.build(B, h);
+      ss.changed[sb] = false;
+    }
+    const int ha = arity(sa), hb = arity(sb);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, A.size(), 64), [&](const tbb::blocked_range<std::size_t> &r) {
+      std::vector<Hit> &mine = found.local();
+      for (std::size_t i = r.begin(); i < r.end(); ++i) {
+        std::array<std::int32_t, 4> v;
+        for (int p = 0; p < ha; ++p) v[p] = element(sa, i, p);
+        // a self edge-edge query takes each pair once (j > i)
+        const std::uint32_t first = self && kind == ContactKind::EdgeEdge ? static_cast<std::uint32_t>(i + 1) : 0;
+        grid.for_each_overlap(&A.lo[3 * i], &A.hi[3 * i], [&](std::uint32_t j) {
+          for (int q = 0; q < hb; ++q) v[ha + q] = element(sb, j, q);
+          if (self) {
+            for (int p = 0; p < ha; ++p)
+              for (int q = ha; q < 4; ++q)
+                if (v[p] == v[q]) return;
+          }
+          const bool dof = has_dof(v);
+          if (!contacts || !dof) {
+            if (!moving(v)) return;
+          }
+          std::array<Vec3, 4> x;
+          for (int c = 0; c < 4; ++c) x[c] = row(X.data(), v[c]);
+          const double d2 = kind == ContactKind::FaceVertex ? point_triangle_squared_distance(x[0], x[1], x[2], x[3])
+                                                            : edge_edge_squared_distance(x[0], x[1], x[2], x[3]);
+          bool keep = false;
+          if (moving(v)) {
+            std::array<Vec3, 4> dx;
+            for (int c = 0; c < 4; ++c) dx[c] = row(P->data(), v[c]);
+            const double t = additive_ccd(x, dx, kind, dmin, earliest.load(std::memory_order_relaxed), eta, 1000000, d2);
+            if (t < 1.0) {
+              keep = true;
+              double cur = earliest.load(std::memory_order_relaxed);
+              while (t < cur && !earliest.compare_exchange_weak(cur, t, std::memory_order_relaxed)) {
+              }
+            }
+          }
+          if (contacts && dof && !keep) {
+            const double reach = active + motion_bound(v, P, kind);
+            keep = d2 <= reach * reach;
+          }
+          if (!keep || !contacts || !dof) return;
+          double eps_x = 0;
+          if (kind == ContactKind::EdgeEdge) {
+            const double la = sa == CE ? cloth_edge_rest_sq_[i] : obstacle_edge_rest_sq_[i];
+            const double lb = sb == CE ? cloth_edge_rest_sq_[j] : obstacle_edge_rest_sq_[j];
+            eps_x = 1e-3 * la * lb;
+          }
+          mine.push_back({v, kind, eps_x});
+        }, first);
+      }
+    });
+  };
+  if (contacts) contacts->clear();
   if (m_) {
-    run(*sv_, *of_, ContactKind::FaceVertex, false, true, false);
-    run(*ov_, *sf_, ContactKind::FaceVertex, false, false, true);
-    run(*se_, *oe_, ContactKind::EdgeEdge, false, true, false);
+    run(CV, OF, ContactKind::FaceVertex, false);
+    run(OV, CF, ContactKind::FaceVertex, false);
+    run(CE, OE, ContactKind::EdgeEdge, false);
   }
   if (settings_.self_collision) {
-    run(*sv_, *sf_, ContactKind::FaceVertex, true, true, true);
-    run(*se_, *se_, ContactKind::EdgeEdge, true, true, true);
+    run(CV, CF, ContactKind::FaceVertex, true);
+    run(CE, CE, ContactKind::EdgeEdge, true);
   }
+  const double alpha = earliest.load();
   if (contacts) {  // a deterministic order, whatever the threads did
+    std::size_t total = 0;
+    for (auto &l : found) total += l.size();
+    contacts->reserve(total);
+    for (auto &l : found)
+      for (const Hit &h : l) {
+        ContactStencil c;
+        c.kind = h.kind;
+        c.v = h.v;
+        c.eps_x = h.eps_x;
+        contacts->push_back(c);
+      }
     tbb::parallel_sort(contacts->begin(), contacts->end(), stencil_less);
     contacts->erase(std::unique(contacts->begin(), contacts->end(),
                                 [](const ContactStencil &x, const ContactStencil &y) { return x.kind == y.kind && x.v == y.v; }),

@@ -9,8 +9,6 @@
 #include "cloth/cloth_solver.hpp"
 #include "cloth/inertia.hpp"
 #include "cloth/intersections.hpp"
-#include "proximity/element_bvh.hpp"
-#include "proximity/embree_handles.hpp"
 #include "proximity/proximity_scene.hpp"
 #include "proximity/triangle_mesh.hpp"
 
@@ -193,30 +191,7 @@ void ClothSolver::validate_and_setup(const ClothDescription &p) {
   kappa_max_ = 100 * kappa_min_;
   kappa_ = kappa_min_;
 
-  // CCD broad phase: vertices [X_t0; X_t1], elements listing both copies.
-  device_ = std::make_unique<proximity::Device>();
-  swept_ = std::make_unique<proximity::TriangleMesh>();
-  swept_->vertices.assign(6 * (n_ + m_), 0.0);
-  const std::int64_t off = static_cast<std::int64_t>(n_ + m_);
-  auto swept_elements = [&](const std::vector<std::int32_t> &elems, int arity) {
-    std::vector<std::int64_t> out;
-    for (std::size_t i = 0; i < elems.size() / arity; ++i) {
-      for (int k = 0; k < arity; ++k) out.push_back(elems[arity * i + k]);
-      for (int k = 0; k < arity; ++k) out.push_back(elems[arity * i + k] + off);
-    }
-    return out;
-  };
-  std::vector<std::int32_t> cloth_vertices(n_), obstacle_vertices(m_);
-  for (std::size_t i = 0; i < n_; ++i) cloth_vertices[i] = static_cast<std::int32_t>(i);
-  for (std::size_t i = 0; i < m_; ++i) obstacle_vertices[i] = static_cast<std::int32_t>(n_ + i);
-  sv_ = std::make_unique<proximity::ElementBVH>(*device_, *swept_, swept_elements(cloth_vertices, 1), 2);
-  se_ = std::make_unique<proximity::ElementBVH>(*device_, *swept_, swept_elements(cloth_edges_, 2), 4);
-  sf_ = std::make_unique<proximity::ElementBVH>(*device_, *swept_, swept_elements(faces_, 3), 6);
-  if (m_) {
-    ov_ = std::make_unique<proximity::ElementBVH>(*device_, *swept_, swept_elements(obstacle_vertices, 1), 2);
-    oe_ = std::make_unique<proximity::ElementBVH>(*device_, *swept_, swept_elements(obstacle_edges_, 2), 4);
-    of_ = std::make_unique<proximity::ElementBVH>(*device_, *swept_, swept_elements(obstacle_faces_, 3), 6);
-  }
+  sweep_sets_ = std::make_unique<SweepSets>();
 }
 
 void ClothSolver::build_hinges(const std::vector<double> &rest) {
