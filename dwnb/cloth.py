@@ -50,6 +50,10 @@ class ClothMaterial:
     bending_stiffness: Optional[float] = None
     strain_limit: float = 1.0608    # largest principal stretch; <= 1 turns limiting off
     friction: float = 0.2           # Coulomb coefficient
+    # "tension_field": StVK relaxed over compressions (no membrane energy in compression,
+    # bending alone resists buckling; convex, so Newton needs ~3x fewer iterations; docs/cloth.md),
+    # or "stvk" (the full energy, compression too)
+    membrane: str = "tension_field"
 
     def resolved_bending_stiffness(self) -> float:
         if self.bending_stiffness is not None:
@@ -81,7 +85,8 @@ class SolverSettings:
     ccd_eta: float = 0.9                  # additive CCD's conservative rescaling
     check_intersections: bool = True      # exact intersection check at the start of each step
     # sparse Cholesky of the Newton system: "auto" (CHOLMOD supernodal when dwnb was built
-    # with it, else Eigen's SimplicialLDLT), "ldlt" or "cholmod"
+    # with it and the BLAS is optimised, e.g. OpenBLAS, else Eigen's SimplicialLDLT), "ldlt",
+    # "cholmod" (supernodal) or "cholmod_simplicial"
     linear_solver: str = "auto"
     reuse_symbolic: bool = True           # keep the symbolic analysis while the sparsity pattern is unchanged
     exact_hessian_first: bool = False     # try the exact Hessian first (projection only when not PD); rarely PD for cloth in contact
@@ -219,10 +224,20 @@ def has_intersections(vertices, faces, obstacles=None, self_intersections: bool 
     return _c.find_intersection(V, F, OV, OF, self_intersections)[1] >= 0
 
 
+_MEMBRANE_MODELS = {"stvk": 0, "tension_field": 1}
+
+
 def _material(m: ClothMaterial):
     core = _c.ClothMaterial()
     for f in fields(m):
-        setattr(core, f.name, float(getattr(m, f.name)) if f.name != "bending_stiffness" else m.resolved_bending_stiffness())
+        if f.name == "membrane":
+            if m.membrane not in _MEMBRANE_MODELS:
+                raise ValueError(f"membrane: expected one of {sorted(_MEMBRANE_MODELS)}, got {m.membrane!r}")
+            core.membrane_model = _MEMBRANE_MODELS[m.membrane]
+        elif f.name == "bending_stiffness":
+            core.bending_stiffness = m.resolved_bending_stiffness()
+        else:
+            setattr(core, f.name, float(getattr(m, f.name)))
     return core
 
 
@@ -236,10 +251,10 @@ def _settings(s: SolverSettings):
                 raise ValueError(f"gravity: expected 3 components, got shape {g.shape}")
             v = tuple(float(x) for x in g)
         if f.name == "linear_solver":
-            kinds = {"auto": 0, "ldlt": 1, "cholmod": 2}
+            kinds = {"auto": 0, "ldlt": 1, "cholmod": 2, "cholmod_simplicial": 3}
             if v not in kinds:
                 raise ValueError(f"linear_solver: expected one of {sorted(kinds)}, got {v!r}")
-            if v == "cholmod" and not _c.cholmod_available():
+            if v.startswith("cholmod") and not _c.cholmod_available():
                 raise ValueError("linear_solver: 'cholmod' requested but dwnb was built without CHOLMOD "
                                  "(install libsuitesparse-dev and rebuild)")
             v = kinds[v]

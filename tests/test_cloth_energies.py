@@ -212,3 +212,59 @@ def test_friction(scale):
               lambda y: c.friction_potential(y, w, n, 0.7, 0.2, eps, 2), dx, h=1e-12)
         H = c.friction_potential(dx, w, n, 0.7, 0.2, eps, 2)[2]
         assert np.linalg.eigvalsh(H).min() > -1e-9 * np.abs(H).max()
+
+
+def principal_green_strains(x, rest):
+    """e1 >= e2 of E = (F^T F - I) / 2 for the triangle x (3, 3) on its rest (3, 2)."""
+    Dm = np.c_[rest[1] - rest[0], rest[2] - rest[0]]
+    F = np.c_[x[1] - x[0], x[2] - x[0]] @ np.linalg.inv(Dm)
+    e = np.linalg.eigvalsh(0.5 * (F.T @ F - np.eye(2)))
+    return e[1], e[0]
+
+
+# stretches (s1, s2) along two rest directions: taut, wrinkled (uniaxial tension with
+# lateral compression), slack (both compressed)
+TENSION_FIELD_STATES = {"taut": (1.03, 1.0), "wrinkled": (1.03, 0.95), "slack": (0.98, 0.96)}
+
+
+@pytest.mark.parametrize("state", sorted(TENSION_FIELD_STATES))
+@pytest.mark.parametrize("strain_limit", [0.0, 1.0608])
+def test_tension_field_membrane(state, strain_limit):
+    rng = np.random.default_rng(8)
+    s1, s2 = TENSION_FIELD_STATES[state]
+    E, nu, h = 0.821e6, 0.243, 0.318e-3
+    args = (E, nu, h, strain_limit)
+    X3 = np.c_[REST, np.zeros(3)]
+    R = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    x = (X3 * [s1, s2, 1.0]) @ R.T + rng.normal(size=3) + 1e-5 * rng.normal(size=(3, 3))
+    e1, e2 = principal_green_strains(x, REST)
+    lam = E * nu / (1 - nu * nu)
+    mu = E / (2 * (1 + nu))
+    nu_star = lam / (2 * mu + lam)
+    region = "taut" if e2 >= -nu_star * e1 else ("wrinkled" if e1 > 0 else "slack")
+    assert region == state
+    value = lambda y: c.membrane_energy(y, REST, *args, False, 0, 1)[0]
+    check(value, lambda y: c.membrane_energy(y, REST, *args, False, 2, 1), x, h=1e-9)
+    ours, stvk = value(x), c.membrane_energy(x, REST, *args, False, 0, 0)[0]
+    area = 0.5 * abs(np.linalg.det(np.c_[REST[1] - REST[0], REST[2] - REST[0]]))
+    if state == "taut":
+        assert relative_error(ours, stvk) < 1e-12
+    elif state == "wrinkled":  # uniaxial: Young's modulus along the stretch, nothing across
+        assert relative_error(ours, area * h * 0.5 * E * e1 * e1) < 1e-9 and ours < stvk
+    elif strain_limit == 0:
+        assert ours == 0.0 and stvk > 0
+    # convex: the exact Hessian is positive semi-definite without projection
+    _, _, H = c.membrane_energy(x, REST, E, nu, h, 0.0, False, 2, 1)
+    assert np.linalg.eigvalsh(H).min() >= -1e-9 * np.abs(H).max()
+
+
+def test_tension_field_is_convex_along_random_lines():
+    """f(x + t d) is convex in t through all three regions (the relaxation's point)."""
+    rng = np.random.default_rng(9)
+    X3 = np.c_[REST, np.zeros(3)]
+    for _ in range(20):
+        x0 = X3 + 1e-3 * rng.normal(size=(3, 3))
+        d = 1e-3 * rng.normal(size=(3, 3))
+        t = np.linspace(-1, 1, 41)
+        f = np.array([c.membrane_energy(x0 + ti * d, REST, 0.821e6, 0.243, 0.318e-3, 0.0, False, 0, 1)[0] for ti in t])
+        assert np.all(f[:-2] - 2 * f[1:-1] + f[2:] >= -1e-12 * np.abs(f).max())

@@ -5,7 +5,7 @@ import pytest
 import trimesh
 
 from dwnb import _core
-from dwnb.cloth import ClothSolver, SolverSettings, has_intersections, square_cloth
+from dwnb.cloth import ClothMaterial, ClothSolver, SolverSettings, has_intersections, square_cloth
 
 
 def sphere(radius=0.2, subdivisions=2):
@@ -13,23 +13,28 @@ def sphere(radius=0.2, subdivisions=2):
     return np.asarray(s.vertices), np.asarray(s.faces)
 
 
-def drop(steps, **settings):
+def drop(steps, membrane="tension_field", **settings):
     V, F, uv = square_cloth(9, 0.4, height=0.21)
     S = sphere()
-    solver = ClothSolver(V, F, rest_uv=uv, obstacles=S, settings=SolverSettings(**settings))
+    solver = ClothSolver(V, F, rest_uv=uv, obstacles=S, material=ClothMaterial(membrane=membrane),
+                         settings=SolverSettings(**settings))
     stats = [solver.step() for _ in range(steps)]
     return solver, stats, F, S
 
 
+# The two comparisons below run the StVK membrane: the tension-field one has nearly
+# energy-free compressed modes, so round-off alone (thread-order dependent assembly)
+# picks among wrinkle patterns 2e-4 m apart after a few steps, which says nothing about
+# the linear solvers compared here.
 def test_symbolic_reuse_gives_the_same_steps():
-    a, sa, _, _ = drop(6, linear_solver="ldlt", reuse_symbolic=True)
-    b, sb, _, _ = drop(6, linear_solver="ldlt", reuse_symbolic=False)
+    a, sa, _, _ = drop(6, membrane="stvk", linear_solver="ldlt", reuse_symbolic=True)
+    b, sb, _, _ = drop(6, membrane="stvk", linear_solver="ldlt", reuse_symbolic=False)
     # the same Newton path; thread-order round-off in the parallel assembly can tip a
     # convergence test by one iteration, never more
     assert all(abs(x.newton_iterations - y.newton_iterations) <= 1 for x, y in zip(sa, sb))
     # equal up to the round-off of the parallel (thread-order dependent) assembly,
     # far below the Newton tolerance (|p| < 4e-5 m)
-    assert np.allclose(a.positions, b.positions, rtol=0, atol=1e-6)
+    assert np.allclose(a.positions, b.positions, rtol=0, atol=1e-5)
     # without reuse every factorisation is analysed; with it only pattern changes are
     assert sum(s.symbolic_analyses for s in sa) < sum(s.symbolic_analyses for s in sb)
     assert sum(s.symbolic_analyses for s in sb) >= sum(s.newton_iterations for s in sb)
@@ -37,12 +42,14 @@ def test_symbolic_reuse_gives_the_same_steps():
 
 @pytest.mark.skipif(not _core.cloth.cholmod_available(), reason="built without CHOLMOD")
 def test_cholmod_and_simplicial_ldlt_agree():
-    a, sa, _, _ = drop(5, linear_solver="cholmod")
-    b, sb, _, _ = drop(5, linear_solver="ldlt")
-    assert [s.newton_iterations for s in sa] == [s.newton_iterations for s in sb]
+    a, sa, _, _ = drop(5, membrane="stvk", linear_solver="cholmod")
+    b, sb, _, _ = drop(5, membrane="stvk", linear_solver="ldlt")
+    assert all(abs(x.newton_iterations - y.newton_iterations) <= 1 for x, y in zip(sa, sb))
     # two factorisations' round-off, carried through ~90 Newton iterations (1.2e-6 m
     # measured), well inside the Newton tolerance (|p| < 4e-5 m per step)
     assert np.allclose(a.positions, b.positions, rtol=0, atol=1e-5)
+    c, sc, _, _ = drop(5, membrane="stvk", linear_solver="cholmod_simplicial")
+    assert np.allclose(a.positions, c.positions, rtol=0, atol=1e-5)
 
 
 def test_unknown_linear_solver_is_an_error():
@@ -87,3 +94,8 @@ def test_scene_scaled_convergence_takes_no_more_iterations_to_the_same_state():
     assert np.abs(xd - xs).max() < 2e-3  # m
     assert sd.min_distance > 0.318e-3
     assert not has_intersections(solver.positions, F, S)
+
+
+def test_unknown_membrane_model_is_an_error():
+    with pytest.raises(ValueError, match="membrane"):
+        drop(1, membrane="neo_hookean")

@@ -119,6 +119,8 @@ void define_kernels(nb::module_ &m) {
   }, nb::arg("x"), nb::arg("order") = 2, "x  (3, 3): p, e0, e1. Returns (d^2, gradient (9,), hessian (9, 9), 0)");
   m.def("barrier", &barrier, nb::arg("s"), nb::arg("shat"));
   m.def("cholmod_available", &cholmod_available, "whether this build has CHOLMOD (else SimplicialLDLT only)");
+  m.def("optimized_blas_loaded", &optimized_blas_loaded,
+        "whether the process's BLAS is OpenBLAS, MKL or BLIS (linear_solver='auto' then picks CHOLMOD supernodal)");
   m.def("barrier_first_derivative", &barrier_first_derivative, nb::arg("s"), nb::arg("shat"));
   m.def("barrier_second_derivative", &barrier_second_derivative, nb::arg("s"), nb::arg("shat"));
   m.def("contact_potential", [](const std::string &kind, Rows3 x, double dhat, double dmin, double eps_x, int order) {
@@ -139,15 +141,16 @@ void define_kernels(nb::module_ &m) {
     return nb::make_tuple(v.value, matrix(v.gradient), matrix(v.hessian));
   }, nb::arg("x"), nb::arg("eps_x"), nb::arg("order") = 2);
   m.def("membrane_energy", [](Rows3 x, Rows2 rest, double young_modulus, double poisson_ratio, double thickness,
-                              double strain_limit, bool project, int order) {
+                              double strain_limit, bool project, int order, int model) {
     const auto p = points(x, 3, "x");
     if (rest.shape(0) != 3) throw std::invalid_argument("rest: expected a (3, 2) array");
+    if (model < 0 || model > 1) throw std::invalid_argument("model: expected 0 (StVK) or 1 (tension field)");
     const MembraneRest r = membrane_rest(Vec2(rest(0, 0), rest(0, 1)), Vec2(rest(1, 0), rest(1, 1)),
                                          Vec2(rest(2, 0), rest(2, 1)), "rest");
-    const MembraneMaterial mat{young_modulus, poisson_ratio, thickness, strain_limit};
+    const MembraneMaterial mat{young_modulus, poisson_ratio, thickness, strain_limit, static_cast<MembraneModel>(model)};
     return element_tuple(membrane_energy(p[0], p[1], p[2], r, mat, to_order(order), project));
   }, nb::arg("x"), nb::arg("rest"), nb::arg("young_modulus"), nb::arg("poisson_ratio"), nb::arg("thickness"),
-     nb::arg("strain_limit"), nb::arg("project") = false, nb::arg("order") = 2);
+     nb::arg("strain_limit"), nb::arg("project") = false, nb::arg("order") = 2, nb::arg("model") = 0);
   m.def("max_stretch", [](Rows3 x, Rows2 rest) {
     const auto p = points(x, 3, "x");
     if (rest.shape(0) != 3) throw std::invalid_argument("rest: expected a (3, 2) array");
@@ -212,7 +215,8 @@ void define_types(nb::module_ &m) {
       .def_rw("poisson_ratio", &ClothMaterial::poisson_ratio)
       .def_rw("bending_stiffness", &ClothMaterial::bending_stiffness)
       .def_rw("strain_limit", &ClothMaterial::strain_limit)
-      .def_rw("friction", &ClothMaterial::friction);
+      .def_rw("friction", &ClothMaterial::friction)
+      .def_rw("membrane_model", &ClothMaterial::membrane_model);
   nb::class_<SolverSettings>(m, "SolverSettings")
       .def(nb::init<>())
       .def_rw("dt", &SolverSettings::dt)

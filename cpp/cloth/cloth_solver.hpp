@@ -43,6 +43,7 @@ struct ClothMaterial {
   double bending_stiffness = 1.169e-6;  // J; E h^3 / (24 (1 - nu^2)), half the plate modulus
   double strain_limit = 1.0608;   // largest principal stretch; <= 1 turns it off
   double friction = 0.2;          // Coulomb coefficient mu (cloth-cloth and cloth-obstacle)
+  int membrane_model = 1;         // MembraneModel: 0 StVK, 1 its tension-field relaxation (no compression energy; convex, ~3x fewer Newton iterations)
 };
 
 struct SolverSettings {
@@ -62,7 +63,7 @@ struct SolverSettings {
   int max_kinematic_stages = 64;    // obstacle motion split into at most this many CCD-safe parts
   double ccd_eta = 0.9;             // ACCD's conservative rescaling
   bool check_intersections = true;  // exact intersection test at the start of every step
-  int linear_solver = 0;            // LinearSolverKind: 0 auto (CHOLMOD if built with it), 1 SimplicialLDLT, 2 CHOLMOD
+  int linear_solver = 0;            // LinearSolverKind: 0 auto (CHOLMOD supernodal if built with it and the BLAS is optimised, else SimplicialLDLT), 1 SimplicialLDLT, 2 CHOLMOD supernodal, 3 CHOLMOD simplicial
   bool reuse_symbolic = true;       // keep the Cholesky's symbolic analysis while the pattern is unchanged
   bool exact_hessian_first = false; // try the unprojected Hessian first (PSD projection only when not PD): off, the cloth Hessian is rarely PD in contact
 };

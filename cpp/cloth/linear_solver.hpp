@@ -1,8 +1,8 @@
 // The Newton system's sparse Cholesky: the symbolic analysis (ordering and
 // elimination tree) is kept while the sparsity pattern stays the same, across
 // Newton iterations and time steps; only the numeric factorisation is redone.
-// CHOLMOD's supernodal LL^T when the build found it (DWNB_HAVE_CHOLMOD), else
-// Eigen's SimplicialLDLT (AMD ordering).
+// Auto: CHOLMOD's supernodal LL^T when the build found it (DWNB_HAVE_CHOLMOD) and the
+// process's BLAS is an optimised one, else Eigen's SimplicialLDLT (AMD ordering).
 #pragma once
 #include <Eigen/SparseCore>
 
@@ -13,9 +13,11 @@
 
 namespace dwnb::cloth {
 
-enum class LinearSolverKind { Auto = 0, SimplicialLDLT = 1, Cholmod = 2 };
+enum class LinearSolverKind { Auto = 0, SimplicialLDLT = 1, Cholmod = 2, CholmodSimplicial = 3 };
 
 bool cholmod_available();
+// Whether the BLAS this process uses is an optimised one (OpenBLAS, MKL, BLIS), not the reference.
+bool optimized_blas_loaded();
 
 class NewtonLinearSolver {
  public:

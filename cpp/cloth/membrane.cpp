@@ -55,11 +55,11 @@ double stvk(const Mat32 &F, double mu, double lambda, Vec<6> *grad, Mat<6> *hess
 }
 
 // Smoothed largest eigenvalue of C = F^T F = [[a, b], [b, c]] and its derivatives w.r.t. vec(F).
-double largest_eigenvalue(const Mat32 &F, Vec<6> *grad, Mat<6> *hess) {
+double largest_eigenvalue(const Mat32 &F, Vec<6> *grad, Mat<6> *hess, double smoothing = kSmoothing) {
   const Vec3 f1 = F.col(0), f2 = F.col(1);
   const double a = f1.dot(f1), b = f1.dot(f2), c = f2.dot(f2);
   const double delta = 0.5 * (a - c);
-  const double z = delta * delta + b * b + kSmoothing, q = std::sqrt(z);
+  const double z = delta * delta + b * b + smoothing, q = std::sqrt(z);
   const double l = 0.5 * (a + c) + q;
   if (!grad) return l;
   // derivatives w.r.t. y = (a, b, c)
@@ -85,6 +85,27 @@ double largest_eigenvalue(const Mat32 &F, Vec<6> *grad, Mat<6> *hess) {
   }
   return l;
 }
+
+// The tension-field relaxation of StVK (membrane.hpp): psi, dpsi/dF and d2psi/dF2.
+double tension_field(const Mat32 &F, double mu, double lambda, Vec<6> *grad, Mat<6> *hess) {
+  const double a = F.col(0).squaredNorm(), b = F.col(0).dot(F.col(1)), c = F.col(1).squaredNorm();
+  const double delta = 0.5 * (a - c), q = std::sqrt(delta * delta + b * b);
+  const double e1 = 0.5 * (0.5 * (a + c) + q - 1), e2 = 0.5 * (0.5 * (a + c) - q - 1);
+  const double nu = lambda / (2 * mu + lambda);
+  if (e2 >= -nu * e1) return stvk(F, mu, lambda, grad, hess);  // taut (e1 >= 0 follows)
+  if (grad) grad->setZero();
+  if (hess) hess->setZero();
+  if (e1 <= 0) return 0;  // slack
+  // wrinkled: uniaxial tension along the first principal direction; e1 - e2 > 0, so
+  // q > 0 and the unsmoothed eigenvalue is smooth here
+  const double k = 2 * mu * (1 + nu * nu) + lambda * (1 - nu) * (1 - nu);
+  Vec<6> gl;
+  Mat<6> Hl;
+  largest_eigenvalue(F, grad ? &gl : nullptr, hess ? &Hl : nullptr, 0.0);
+  if (grad) *grad = 0.5 * k * e1 * gl;  // de1/dF = dl1/dF / 2
+  if (hess) *hess = 0.25 * k * gl * gl.transpose() + 0.5 * k * e1 * Hl;
+  return 0.5 * k * e1 * e1;
+}
 }  // namespace
 
 MembraneRest membrane_rest(const Vec2 &X0, const Vec2 &X1, const Vec2 &X2, const char *what) {
@@ -108,7 +129,9 @@ ElementValue<9> membrane_energy(const Vec3 &x0, const Vec3 &x1, const Vec3 &x2, 
   Mat<6> HF, Hl;
   const bool g = wants_gradient(order), h = wants_hessian(order);
   ElementValue<9> out;
-  double psi = stvk(F, m.lame_mu(), m.lame_lambda(), g ? &gF : nullptr, h ? &HF : nullptr);
+  double psi = m.model == MembraneModel::TensionField
+                   ? tension_field(F, m.lame_mu(), m.lame_lambda(), g ? &gF : nullptr, h ? &HF : nullptr)
+                   : stvk(F, m.lame_mu(), m.lame_lambda(), g ? &gF : nullptr, h ? &HF : nullptr);
   if (m.strain_limit > 1) {
     const double s2 = m.strain_limit * m.strain_limit, sa = 0.5 * (1 + m.strain_limit);
     const double ghat = s2 - sa * sa;

@@ -59,6 +59,8 @@ void ClothSolver::validate_and_setup(const ClothDescription &p) {
   if (!(mt.bending_stiffness >= 0) || !std::isfinite(mt.bending_stiffness)) bad("bending_stiffness: expected a finite number >= 0");
   if (!(mt.friction >= 0) || !std::isfinite(mt.friction)) bad("friction: expected a finite number >= 0");
   if (!std::isfinite(mt.strain_limit)) bad("strain_limit: expected a finite number");
+  if (mt.membrane_model < 0 || mt.membrane_model > 1) bad("membrane_model: expected 0 (StVK) or 1 (tension field), got " + std::to_string(mt.membrane_model));
+  if (settings_.linear_solver < 0 || settings_.linear_solver > 3) bad("linear_solver: expected 0..3, got " + std::to_string(settings_.linear_solver));
   check_positive(settings_.dt, "dt");
   check_positive(settings_.dhat, "dhat");
   check_positive(settings_.newton_tolerance, "newton_tolerance");
@@ -101,7 +103,8 @@ void ClothSolver::validate_and_setup(const ClothDescription &p) {
     rest_.push_back(membrane_rest(Vec2(r[0], r[1]), Vec2(r[2], r[3]), Vec2(r[4], r[5]), what.c_str()));
     areas[f] = rest_.back().area;
   }
-  membrane_ = {mt.young_modulus, mt.poisson_ratio, mt.thickness, mt.strain_limit};
+  membrane_ = {mt.young_modulus, mt.poisson_ratio, mt.thickness, mt.strain_limit,
+               static_cast<MembraneModel>(mt.membrane_model)};
   barrier_ = {settings_.dhat, mt.thickness};
   mass_ = lumped_masses(n_, faces_, areas, mt.density * mt.thickness);
   for (std::size_t i = 0; i < n_; ++i) {
