@@ -22,21 +22,27 @@ Vec3 row(const std::vector<double> &X, std::int32_t i) { return Vec3(X[3 * i], X
 void ClothSolver::compute_kappa() {
   // Balance the barrier's gradient against the rest of the potential's at x_t
   // (IPC's initial stiffness), within [kappa_min, kappa_max].
-  const double saved_kappa = kappa_;
   auto saved_friction = std::move(friction_);
   friction_.clear();
   kappa_ = 0;
-  VecX gE, gB;
+  VecX gE;
   evaluate(X_, Order::Gradient, false, true, &gE, nullptr, nullptr, nullptr);
-  kappa_ = 1;
-  VecX gAll;
-  evaluate(X_, Order::Gradient, false, true, &gAll, nullptr, nullptr, nullptr);
-  gB = gAll - gE;
   friction_ = std::move(saved_friction);
+  // The barrier's own gradient, summed directly: as the difference of two parallel
+  // evaluations (kappa 1 minus kappa 0) it was thread-order round-off when no contact
+  // was active, and -gB.gE / |gB|^2 of that noise picked kappa_min or kappa_max at random.
+  VecX gB = VecX::Zero(static_cast<Eigen::Index>(ndof_));
+  std::vector<ContactStencil> contacts;
+  collect_contacts(X_, contacts);
+  for (const ContactStencil &c : contacts) {
+    const ContactValue cv = contact_potential(c, X_.data(), barrier_, Order::Gradient);
+    if (cv.gradient.squaredNorm() == 0) continue;
+    for (int a = 0; a < 4; ++a)
+      if (dof_[c.v[a]] >= 0) gB.segment<3>(dof_[c.v[a]]) += cv.gradient.segment<3>(3 * a);
+  }
   double k = kappa_min_;
   const double bb = gB.squaredNorm();
   if (bb > 0) k = -gB.dot(gE) / bb;
-  (void)saved_kappa;
   kappa_ = std::clamp(k, kappa_min_, kappa_max_);
 }
 
