@@ -26,11 +26,10 @@
 #include "cloth/linear_solver.hpp"
 #include "cloth/membrane.hpp"
 
+#include "proximity/uniform_grid.hpp"
+
 namespace dwnb::proximity {
 class ProximityScene;
-class ElementBVH;
-class Device;
-struct TriangleMesh;
 }  // namespace dwnb::proximity
 
 namespace dwnb::cloth {
@@ -44,6 +43,7 @@ struct ClothMaterial {
   double bending_stiffness = 1.169e-6;  // J; E h^3 / (24 (1 - nu^2)), half the plate modulus
   double strain_limit = 1.0608;   // largest principal stretch; <= 1 turns it off
   double friction = 0.2;          // Coulomb coefficient mu (cloth-cloth and cloth-obstacle)
+  int membrane_model = 1;         // MembraneModel: 0 StVK, 1 its tension-field relaxation (no compression energy; convex, ~3x fewer Newton iterations)
 };
 
 struct SolverSettings {
@@ -63,7 +63,7 @@ struct SolverSettings {
   int max_kinematic_stages = 64;    // obstacle motion split into at most this many CCD-safe parts
   double ccd_eta = 0.9;             // ACCD's conservative rescaling
   bool check_intersections = true;  // exact intersection test at the start of every step
-  int linear_solver = 0;            // LinearSolverKind: 0 auto (CHOLMOD if built with it), 1 SimplicialLDLT, 2 CHOLMOD
+  int linear_solver = 0;            // LinearSolverKind: 0 auto (CHOLMOD supernodal if built with it and the BLAS is optimised, else SimplicialLDLT), 1 SimplicialLDLT, 2 CHOLMOD supernodal, 3 CHOLMOD simplicial
   bool reuse_symbolic = true;       // keep the Cholesky's symbolic analysis while the pattern is unchanged
   bool exact_hessian_first = false; // try the unprojected Hessian first (PSD projection only when not PD): off, the cloth Hessian is rarely PD in contact
 };
@@ -190,11 +190,16 @@ class ClothSolver {
   std::vector<FrictionStencil> friction_;
   double kappa_ = 0, kappa_min_ = 0, kappa_max_ = 0, bbox_diagonal_ = 1, average_mass_ = 0, free_mass_ = 0;
   std::unique_ptr<proximity::ProximityScene> scene_;
-  // CCD broad phase: element BVHs over boxes spanning the start and end of a step.
-  std::unique_ptr<proximity::Device> device_;
-  std::unique_ptr<proximity::TriangleMesh> swept_;
-  std::unique_ptr<proximity::ElementBVH> sv_, se_, sf_, ov_, oe_, of_;
-  std::uint64_t swept_version_ = 1;
+  // Sweep broad phase: per element set (cloth vertices, edges, faces, obstacle
+  // vertices, edges, faces) the boxes spanning the start and end of a step, and a
+  // uniform grid over the set being queried (solver_ccd.cpp).
+  struct SweepSets {
+    std::array<proximity::BoxSet, 6> boxes;
+    std::array<proximity::UniformGrid, 6> grids;  // a set's grid is rebuilt only when its boxes change
+    std::array<bool, 6> changed{true, true, true, true, true, true};
+    proximity::BoxSet scratch;
+  };
+  std::unique_ptr<SweepSets> sweep_sets_;
   StepStats *active_stats_ = nullptr;  // where evaluate() adds broad-phase time
   const std::vector<ContactStencil> *contact_candidates_ = nullptr;  // evaluate()'s stencils when set
   std::unique_ptr<NewtonLinearSolver> linear_solver_;

@@ -9,8 +9,6 @@
 #include "cloth/cloth_solver.hpp"
 #include "cloth/inertia.hpp"
 #include "cloth/intersections.hpp"
-#include "proximity/element_bvh.hpp"
-#include "proximity/embree_handles.hpp"
 #include "proximity/proximity_scene.hpp"
 #include "proximity/triangle_mesh.hpp"
 
@@ -61,6 +59,8 @@ void ClothSolver::validate_and_setup(const ClothDescription &p) {
   if (!(mt.bending_stiffness >= 0) || !std::isfinite(mt.bending_stiffness)) bad("bending_stiffness: expected a finite number >= 0");
   if (!(mt.friction >= 0) || !std::isfinite(mt.friction)) bad("friction: expected a finite number >= 0");
   if (!std::isfinite(mt.strain_limit)) bad("strain_limit: expected a finite number");
+  if (mt.membrane_model < 0 || mt.membrane_model > 1) bad("membrane_model: expected 0 (StVK) or 1 (tension field), got " + std::to_string(mt.membrane_model));
+  if (settings_.linear_solver < 0 || settings_.linear_solver > 3) bad("linear_solver: expected 0..3, got " + std::to_string(settings_.linear_solver));
   check_positive(settings_.dt, "dt");
   check_positive(settings_.dhat, "dhat");
   check_positive(settings_.newton_tolerance, "newton_tolerance");
@@ -103,7 +103,8 @@ void ClothSolver::validate_and_setup(const ClothDescription &p) {
     rest_.push_back(membrane_rest(Vec2(r[0], r[1]), Vec2(r[2], r[3]), Vec2(r[4], r[5]), what.c_str()));
     areas[f] = rest_.back().area;
   }
-  membrane_ = {mt.young_modulus, mt.poisson_ratio, mt.thickness, mt.strain_limit};
+  membrane_ = {mt.young_modulus, mt.poisson_ratio, mt.thickness, mt.strain_limit,
+               static_cast<MembraneModel>(mt.membrane_model)};
   barrier_ = {settings_.dhat, mt.thickness};
   mass_ = lumped_masses(n_, faces_, areas, mt.density * mt.thickness);
   for (std::size_t i = 0; i < n_; ++i) {
@@ -206,30 +207,7 @@ void ClothSolver::validate_and_setup(const ClothDescription &p) {
   kappa_max_ = 100 * kappa_min_;
   kappa_ = kappa_min_;
 
-  // CCD broad phase: vertices [X_t0; X_t1], elements listing both copies.
-  device_ = std::make_unique<proximity::Device>();
-  swept_ = std::make_unique<proximity::TriangleMesh>();
-  swept_->vertices.assign(6 * (n_ + m_), 0.0);
-  const std::int64_t off = static_cast<std::int64_t>(n_ + m_);
-  auto swept_elements = [&](const std::vector<std::int32_t> &elems, int arity) {
-    std::vector<std::int64_t> out;
-    for (std::size_t i = 0; i < elems.size() / arity; ++i) {
-      for (int k = 0; k < arity; ++k) out.push_back(elems[arity * i + k]);
-      for (int k = 0; k < arity; ++k) out.push_back(elems[arity * i + k] + off);
-    }
-    return out;
-  };
-  std::vector<std::int32_t> cloth_vertices(n_), obstacle_vertices(m_);
-  for (std::size_t i = 0; i < n_; ++i) cloth_vertices[i] = static_cast<std::int32_t>(i);
-  for (std::size_t i = 0; i < m_; ++i) obstacle_vertices[i] = static_cast<std::int32_t>(n_ + i);
-  sv_ = std::make_unique<proximity::ElementBVH>(*device_, *swept_, swept_elements(cloth_vertices, 1), 2);
-  se_ = std::make_unique<proximity::ElementBVH>(*device_, *swept_, swept_elements(cloth_edges_, 2), 4);
-  sf_ = std::make_unique<proximity::ElementBVH>(*device_, *swept_, swept_elements(faces_, 3), 6);
-  if (m_) {
-    ov_ = std::make_unique<proximity::ElementBVH>(*device_, *swept_, swept_elements(obstacle_vertices, 1), 2);
-    oe_ = std::make_unique<proximity::ElementBVH>(*device_, *swept_, swept_elements(obstacle_edges_, 2), 4);
-    of_ = std::make_unique<proximity::ElementBVH>(*device_, *swept_, swept_elements(obstacle_faces_, 3), 6);
-  }
+  sweep_sets_ = std::make_unique<SweepSets>();
 }
 
 void ClothSolver::build_hinges(const std::vector<double> &rest) {
