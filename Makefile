@@ -11,6 +11,7 @@ SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 APT_PACKAGES := build-essential cmake libcgal-dev libembree-dev libeigen3-dev libtbb-dev libgmp-dev libmpfr-dev libsuitesparse-dev
 DEMO_OUT := out/demo
 DEMO_PATTERN := dwnb/data/patterns/garmentcode/shirt_mean_specification.json
+DEMO_IMAGE := dwnb/data/demo/person.png
 PYTEST_ARGS ?=
 
 .PHONY: all sysdeps venv install build test demo bench clean
@@ -60,9 +61,12 @@ browser:
 
 test: install browser
 	$(PY) -m pytest -q $(PYTEST_ARGS)
+	$(PY) -m pytest -q --nbmake --nbmake-timeout=900 notebooks
 
 demo: install
 	@mkdir -p $(DEMO_OUT)
+	# the whole pipeline on the bundled photo (a render of a test-split design: dwnb/data/demo/README.md)
+	$(VENV)/bin/dwnb run $(DEMO_IMAGE) --out $(DEMO_OUT)/run
 	$(VENV)/bin/dwnb pattern check $(DEMO_PATTERN)
 	$(VENV)/bin/dwnb pattern export $(DEMO_PATTERN) --svg $(DEMO_OUT)/shirt.svg --png $(DEMO_OUT)/shirt.png --dxf $(DEMO_OUT)/shirt.dxf --pdf $(DEMO_OUT)/shirt_tiles.pdf
 	$(VENV)/bin/dwnb mesh $(DEMO_PATTERN) --max-edge 1.0 --out $(DEMO_OUT)/shirt.obj

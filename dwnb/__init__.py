@@ -13,10 +13,12 @@ from .body import Body, Pose, Shape, interpolate_poses, make_body, named_pose, p
 from .pose import PoseEstimate, estimate_pose
 from .fit import BodyFit, fit_body
 from .canonical import OfflineCanonicaliser, canonical_camera
+from .drape import DrapeConfig, DrapeResult, drape, repose
+from .pipeline import Pipeline, PipelineError, PipelineResult
 
 
 def show(obj, **options):
-    """The notebook view of ``obj`` (a Pattern, a Garment, ...): see ``dwnb.widgets.show``.
+    """The notebook view of ``obj`` (a PipelineResult, Pattern, Garment, Body or DrapeResult): see ``dwnb.widgets.show``.
     ipywidgets and pythreejs are imported on the first call, not with ``import dwnb``."""
     from .widgets import show as _show
 

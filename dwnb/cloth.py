@@ -216,6 +216,16 @@ def square_cloth(resolution: int, size: float = 1.0, height: float = 0.0, center
     return V, np.array(faces, dtype=np.int64), uv
 
 
+def first_intersection(vertices, faces, obstacles=None, self_intersections: bool = True) -> tuple[int, int]:
+    """(cloth face, other face) of one intersecting pair, or (-1, -1); other faces from
+    #F on are obstacle faces (in the order of ``obstacles``, offsets added)."""
+    V = _points(vertices, "vertices")
+    F = _indices(faces, "faces", 3)
+    OV, OF = _merge_obstacles(obstacles)
+    a, b = _c.find_intersection(V, F, OV, OF, self_intersections)
+    return int(a), int(b)
+
+
 def has_intersections(vertices, faces, obstacles=None, self_intersections: bool = True) -> bool:
     """Exact test (CGAL predicates): does the cloth cross itself (faces sharing a vertex excepted) or an obstacle?"""
     V = _points(vertices, "vertices")

@@ -1,9 +1,8 @@
-"""The example notebooks run top to bottom (code cells executed in order, in a
-fresh namespace, inside a temporary folder). Outputs are stripped in git."""
+"""The example notebooks are committed with their outputs stripped and are valid
+notebooks; `make test` runs each of them top to bottom with nbmake (a real Jupyter
+kernel): `pytest --nbmake notebooks`."""
 from __future__ import annotations
 
-import json
-import os
 from pathlib import Path
 
 import pytest
@@ -11,18 +10,18 @@ import pytest
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
 
 
+def test_the_numbered_notebooks_are_there():
+    names = [p.stem for p in NOTEBOOKS]
+    for stem in ("01_quickstart", "02_patterns", "03_drape", "04_dataset"):
+        assert stem in names
+
+
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.name for p in NOTEBOOKS])
-def test_notebook_runs(path, tmp_path, monkeypatch):
-    nb = json.loads(path.read_text())
-    for cell in nb["cells"]:
-        if cell["cell_type"] == "code":
-            assert not cell.get("outputs"), f"{path.name}: outputs must be stripped before committing"
-    pytest.importorskip("IPython")
-    monkeypatch.chdir(tmp_path)
-    namespace: dict = {"__name__": "__main__"}
-    for i, cell in enumerate(nb["cells"]):
-        if cell["cell_type"] != "code":
-            continue
-        source = "".join(cell["source"])
-        exec(compile(source, f"{path.name}[cell {i}]", "exec"), namespace)
-    assert os.listdir(tmp_path)
+def test_notebook_is_stripped_and_valid(path):
+    nbformat = pytest.importorskip("nbformat")
+    nb = nbformat.read(path, as_version=4)
+    nbformat.validate(nb)
+    for cell in nb.cells:
+        if cell.cell_type == "code":
+            assert not cell.get("outputs") and cell.get("execution_count") is None, \
+                f"{path.name}: outputs must be stripped before committing"

@@ -52,12 +52,12 @@ def garment_look(rng: np.random.Generator, garment) -> dict:
     b = np.clip(a * rng.uniform(0.3, 0.6) + rng.uniform(0.3, 0.6) * _random_colour(rng), 0, 1)
     period = float(rng.uniform(1.5, 6.0))      # cm
     angle = float(rng.uniform(0, np.pi))
-    _, size = _atlas_layout(garment, 2.0)
+    _, size = _atlas_layout(garment, 2.0)          # the atlas side in cm (atlas_uv = cm / size)
     res = 512
     ii, jj = np.meshgrid(np.arange(res) + 0.5, np.arange(res) + 0.5, indexing="ij")
     # texture pixel -> atlas cm (row 0 at v = 1, as trimesh/glTF images are stored)
-    u_cm = jj / res * size[0]
-    v_cm = (1 - ii / res) * size[1]
+    u_cm = jj / res * size
+    v_cm = (1 - ii / res) * size
     s = np.cos(angle) * u_cm + np.sin(angle) * v_cm
     t = -np.sin(angle) * u_cm + np.cos(angle) * v_cm
     if kind == "stripes":

@@ -32,7 +32,7 @@ from ..garment import Garment, mesh_pattern
 from ..pattern import Pattern
 from ..topology import weld_map
 from .placement import design_pose, placement_offset
-from .prepass import push_out_of_body
+from .prepass import free_faces, push_out_of_body, separate_panels
 from .waist import shrink_rest_shape, waist_triangles
 
 __all__ = ["DrapeConfig", "DrapeReport", "DrapeResult", "DrapeError", "drape", "repose"]
@@ -184,7 +184,9 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
     for g in garments:
         offset, kind = placement_offset(g.pattern, g.vertices, design_body)
         try:
-            x, _ = push_out_of_body(g.vertices + offset, g.faces, BV, BF, clearance=config.clearance)
+            x = separate_panels(g.vertices + offset, g.faces, g.face_panel)
+            x, _ = push_out_of_body(x, g.faces, BV, BF, clearance=config.clearance)
+            x = free_faces(x, g.faces, BV, BF, clearance=config.clearance)
         except RuntimeError as exc:
             raise DrapeError(f"pre-pass of {g.pattern.name!r}: {exc}") from None
         placed.append(x)
@@ -249,7 +251,7 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
                 break
             if len(history) > 5 and history[-1] < config.weld_gap and history[-1] > 0.98 * min(history[-6:-1]):
                 break  # the springs have stopped closing it: weld below
-        if _weld_layer(solver, g, config, record, tick, X, o):
+        if _weld_layer(solver, g, config):
             welded_pairs.append(g.stitch_pairs + o)
         else:
             notes.append(f"{g.pattern.name}: seams held by the springs, not welded (welding path blocked; largest "
@@ -302,28 +304,35 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
                        np.stack(frames) if config.keep_frames and frames else None, rest, weld)
 
 
-def _weld_layer(solver, g, config, record, tick, X, o, attempts: int = 4) -> bool:
-    """Closes one layer's remaining seam gaps: every welded group moves to its mean,
-    along a straight path the solver's CCD allows (so nothing passes through the body,
-    another layer or the garment on the way); a blocked path moves as far as it is
-    safe and sews two more steps before trying again."""
+def _weld_layer(solver, g, config) -> bool:
+    """Closes one layer's last seam gaps (all under 2 x sew_gap) by welding: every
+    welded group moves to its mean, if the solver's CCD allows that straight path
+    (nothing passes through the body, another layer or the garment on the way) and
+    no triangle ends beyond the strain limit. Returns False, leaving the seams to
+    the springs, when either check fails."""
+    x = solver.positions
+    if _stitch_gap(x, g.stitch_pairs) >= 2 * config.sew_gap:
+        return False
     weld = weld_map(g.num_vertices, g.stitch_pairs)
-    for attempt in range(attempts):
-        x = solver.positions
-        target = _weld_positions(x, weld)
-        dx = target - x
-        if not np.abs(dx).max() > 0:
-            return True
-        alpha = solver.collision_free_step(dx)
-        if alpha >= 1.0:
-            solver.set_state(target, np.zeros_like(target))
-            return True
-        solver.set_state(x + 0.9 * alpha * dx, np.zeros_like(x))
-        for _ in range(2):
-            figures = solver.step()
-            record(figures, np.concatenate([X[:o], solver.positions, X[o + g.num_vertices:]]))
-            tick("sew", 0, 0)
-    return False
+    target = _weld_positions(x, weld)
+    dx = target - x
+    if not np.abs(dx).max() > 0:
+        return True
+    if _max_stretch(target, g.faces, g.rest_positions) >= config.material.strain_limit:
+        return False
+    if solver.collision_free_step(dx) < 1.0:
+        return False
+    solver.set_state(target, np.zeros_like(target))
+    return True
+
+
+def _max_stretch(x, F, rest) -> float:
+    """Largest principal stretch over the triangles (deformation of the 2D rest shape)."""
+    x = np.asarray(x)[np.asarray(F)]
+    ds = np.stack([x[:, 1] - x[:, 0], x[:, 2] - x[:, 0]], axis=2)            # (#F, 3, 2)
+    dm = np.stack([rest[:, 1] - rest[:, 0], rest[:, 2] - rest[:, 0]], axis=2)  # (#F, 2, 2)
+    Fd = ds @ np.linalg.inv(dm)
+    return float(np.sqrt(np.linalg.eigvalsh(np.swapaxes(Fd, 1, 2) @ Fd)[:, -1].max()))
 
 
 class _Welded:

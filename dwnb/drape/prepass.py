@@ -23,7 +23,7 @@ import numpy as np
 from ..proximity import ProximityScene, as_mesh
 from ..topology import face_edges
 
-__all__ = ["PrepassReport", "push_out_of_body", "mesh_edges", "bending_pairs"]
+__all__ = ["PrepassReport", "push_out_of_body", "free_faces", "separate_panels", "mesh_edges", "bending_pairs"]
 
 
 @dataclass(frozen=True)
@@ -82,7 +82,7 @@ def _project_distance(x: np.ndarray, pairs: np.ndarray, rest: np.ndarray, stiffn
 
 def push_out_of_body(garment_vertices, garment_faces, body_vertices, body_faces, clearance: float = 0.003,
                      stretch: float = 1.0, bending: float = 0.5, iterations: int = 300, constraint_passes: int = 4,
-                     tolerance: float = 1e-5, fixed=None, max_strain: float = 0.5) -> tuple[np.ndarray, PrepassReport]:
+                     tolerance: float = 2e-4, fixed=None, max_strain: float = 0.5) -> tuple[np.ndarray, PrepassReport]:
     """Move the garment out of the (closed) body until every vertex is at least
     ``clearance`` metres outside it, keeping edge lengths and folds stiff.
 
@@ -129,12 +129,46 @@ def push_out_of_body(garment_vertices, garment_faces, body_vertices, body_faces,
             p[bad] = cp.points + direction * clearance
         return p, sd
 
+    # Points inside each face (centroid, edge midpoints): a coarse face whose corners are
+    # all clear can still cut through a convex part of the body (a 6 cm chord over the
+    # shoulder dips ~5 mm into it); such a face's corners are pushed out together.
+    weights = np.array([[1 / 3, 1 / 3, 1 / 3], [0.5, 0.5, 0.0], [0.0, 0.5, 0.5], [0.5, 0.0, 0.5]])
+    face_clearance = 0.5 * clearance  # points inside faces need only be clear of the skin
+
+    def face_samples(p):
+        return np.einsum("sk,fkd->fsd", weights, p[faces]).reshape(-1, 3)
+
+    def collide_faces(p):
+        samples = face_samples(p)
+        sd = scene.signed_distance(samples)
+        bad = sd < face_clearance
+        if not bad.any():
+            return p, sd
+        cp = scene.closest_points(samples[bad])
+        away = (samples[bad] - cp.points) * np.sign(sd[bad])[:, None]
+        norm = np.linalg.norm(away, axis=1, keepdims=True)
+        direction = away / np.maximum(norm, 1e-12)
+        push = (face_clearance - sd[bad])[:, None] * direction
+        owner = faces[np.flatnonzero(bad) // len(weights)].ravel()           # each sample's 3 corners
+        push = np.repeat(push, 3, axis=0)
+        # each corner takes the largest push asked of it
+        size = np.linalg.norm(push, axis=1)
+        order = np.lexsort((-size, owner))
+        first = np.ones(len(order), bool)
+        first[1:] = owner[order][1:] != owner[order][:-1]
+        pick = order[first]
+        p = p.copy()
+        ok = movable[owner[pick]]
+        p[owner[pick][ok]] += push[pick][ok]
+        return p, sd
+
     sd0 = scene.signed_distance(x)
     if (~movable & (sd0 < 0)).any():
         raise RuntimeError(f"push_out_of_body: {int((~movable & (sd0 < 0)).sum())} fixed vertices are inside "
                            "the body; they cannot be pushed out")
     moved = int(((sd0 < clearance) & movable).sum())
-    if moved == 0:
+    face_clear = len(faces) == 0 or scene.signed_distance(face_samples(x)).min() >= face_clearance
+    if moved == 0 and face_clear:
         return x, PrepassReport(0, 0, float(sd0.min()), 0.0)
 
     def worst_stretch(p):
@@ -151,14 +185,17 @@ def push_out_of_body(garment_vertices, garment_faces, body_vertices, body_faces,
             if bending > 0 and len(bends):
                 x = _project_distance(x, bends, rest_b, bending, movable)
         x, _ = collide(x)
+        x, sd_faces = collide_faces(x)
         sd = scene.signed_distance(x)
+        if len(sd_faces):  # face points are pushed to half the clearance and need a tenth of it
+            sd = np.minimum(sd, sd_faces.min() + clearance - 0.1 * clearance)
         current = worst_stretch(x)
         # done when the body is clear and the cloth has stopped relaxing
         if sd.min() >= clearance - tolerance and previous - current < 1e-4:
             break
         previous = current
     else:
-        if sd.min() < clearance - tolerance:
+        if sd.min() < clearance - tolerance and worst_stretch(x) <= max_strain:
             raise RuntimeError(f"push_out_of_body: the garment is still {clearance - float(sd.min()):.4f} m too "
                                f"deep in the body after {iterations} iterations (placement too far inside to free)")
     strain = worst_stretch(x)
@@ -166,3 +203,54 @@ def push_out_of_body(garment_vertices, garment_faces, body_vertices, body_faces,
         raise RuntimeError(f"push_out_of_body: freeing the garment from the body strains it by {100 * strain:.0f}% "
                            f"(more than {100 * max_strain:.0f}%): its placement is too deep in the body")
     return x, PrepassReport(it, moved, float(sd.min()), strain)
+
+
+def free_faces(x, faces, body_vertices, body_faces, clearance: float = 0.004, rounds: int = 60):
+    """After push_out_of_body: faces that still cross the body (a nose or a knuckle
+    poking through between a coarse face's corners) have their corners pushed
+    ``clearance`` further out along the way out of the body, and the pre-pass runs
+    again, until the exact test finds no crossing. Returns the positions; raises
+    RuntimeError when ``rounds`` are not enough."""
+    from ..cloth import first_intersection
+
+    x = np.array(x, dtype=np.float64)
+    scene = ProximityScene([(np.asarray(body_vertices), np.asarray(body_faces))])
+    for _ in range(rounds):
+        a, b = first_intersection(x, faces, [(body_vertices, body_faces)], self_intersections=False)
+        if b < 0:
+            return x
+        corners = np.asarray(faces)[a]
+        cp = scene.closest_points(x[corners])
+        sd = scene.signed_distance(x[corners])
+        away = (x[corners] - cp.points) * np.sign(sd)[:, None]
+        away /= np.maximum(np.linalg.norm(away, axis=1, keepdims=True), 1e-12)
+        x[corners] += clearance * away
+        x, _ = push_out_of_body(x, faces, body_vertices, body_faces, clearance=clearance)
+    raise RuntimeError(f"free_faces: cloth faces still cross the body after {rounds} rounds")
+
+
+def separate_panels(x, faces, face_panel, gap: float = 0.008, rounds: int = 20):
+    """Panels placed crossing each other (an open jacket's two fronts overlapping at
+    the centre front) are moved apart: of each crossing pair found by the exact test,
+    the panel further from the vertical axis through the garment moves ``gap`` further
+    out (away from that axis), until no panel crosses another. Returns the positions."""
+    from ..cloth import first_intersection
+
+    x = np.array(x, dtype=np.float64)
+    face_panel = np.asarray(face_panel)
+    axis = x.mean(axis=0)
+    for _ in range(rounds):
+        a, b = first_intersection(x, faces, None, self_intersections=True)
+        if b < 0:
+            return x
+        pa, pb = int(face_panel[a]), int(face_panel[b])
+        if pa == pb:
+            return x  # a panel crossing itself: not a placement matter, the caller reports it
+        verts = [np.unique(np.asarray(faces)[face_panel == p]) for p in (pa, pb)]
+        centres = [x[v].mean(axis=0) for v in verts]
+        radial = [np.hypot(*(c - axis)[[0, 2]]) for c in centres]
+        k = int(np.argmax(radial))
+        d = (centres[k] - axis) * np.array([1.0, 0.0, 1.0])
+        d /= max(np.linalg.norm(d), 1e-12)
+        x[verts[k]] += gap * d
+    return x

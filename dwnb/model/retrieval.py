@@ -117,7 +117,7 @@ def _crop(img, m, margin):
         return img
     vv, uu = np.nonzero(m)
     h, w = m.shape
-    pad = int(round(margin * max(vv.ptp() + 1, uu.ptp() + 1)))
+    pad = int(round(margin * max(np.ptp(vv) + 1, np.ptp(uu) + 1)))
     return img[max(vv.min() - pad, 0):min(vv.max() + pad + 1, h), max(uu.min() - pad, 0):min(uu.max() + pad + 1, w)]
 
 
@@ -408,9 +408,11 @@ def main(argv=None) -> int:
     b.add_argument("--out", default=str(DEFAULT_INDEX))
     b.add_argument("--split", default="train")
     args = ap.parse_args(argv)
-    from ..widgets.progress import terminal_progress
+    import sys
 
-    bar = terminal_progress("index")
+    def bar(done, total):
+        print(f"\rindexing {done}/{total}", end="\n" if done == total else "", file=sys.stderr, flush=True)
+
     index = build_index(args.dataset, split=args.split, progress=bar)
     path = index.save(args.out)
     print(f"{path}: {len(index)} samples of {len(set(index.classes))} classes")

@@ -37,6 +37,17 @@ class ProgressBar(widgets.HBox):
         self.label.value = f"{name} ({done}/{total})" if name else f"{done}/{total}"
         return True
 
+    def stages(self):
+        """A ``progress(stage, step, total)`` callback (the form dwnb.drape and
+        Pipeline.run call) that moves this bar; steps with no total only relabel it."""
+        def callback(stage: str, step: int, total: int) -> bool:
+            if total >= 1 and 0 <= step <= total:
+                return self(step, total, stage)
+            self.label.value = stage
+            return True
+
+        return callback
+
     def finish(self, text: str = "done", failed: bool = False) -> None:
         self.layout.visibility = "visible"
         self.bar.value = self.bar.max

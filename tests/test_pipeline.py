@@ -1,0 +1,120 @@
+"""The whole pipeline on the bundled demo photo, stage replacement, progress and bad images."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from dwnb.model.retrieval import DEFAULT_INDEX
+
+DEMO = DEFAULT_INDEX.parent.parent / "demo" / "person.png"
+
+
+@pytest.fixture(scope="module")
+def result():
+    from dwnb import DrapeConfig, Pipeline
+
+    seen = []
+    res = Pipeline(drape_config=DrapeConfig(max_edge=8.0, max_settle_steps=10, settle_speed=0.05)).run(
+        DEMO, progress=lambda stage, k, n: seen.append(stage))
+    _SEEN[:] = seen
+    return res
+
+
+_SEEN: list = []
+
+
+def test_run_keeps_every_stage(result):
+    from dwnb.stages import CanonicalImage, PatternPrediction
+
+    assert isinstance(result.canonical, CanonicalImage) and result.canonical.method == "offline"
+    assert result.canonical.image.shape[2] == 3
+    assert result.segmentation.garment.any() and result.canonical_mask.any()
+    assert isinstance(result.prediction, PatternPrediction)
+    assert result.prediction.method == "retrieval baseline"
+    assert "baseline" in result.prediction.info["note"]
+    result.pattern.validate()
+    assert set(result.seconds) == {"load", "pose", "canonicalise", "segment", "fit", "predict", "drape"}
+    assert all(v >= 0 for v in result.seconds.values())
+    assert "drape" not in result.errors, result.errors.get("drape")
+    r = result.drape.report
+    assert r.intersecting_pairs == 0 and r.on_body
+
+
+def test_progress_reports_stages_in_order(result):
+    stages = [s for s in _SEEN if not s.startswith("drape:")]
+    assert stages == ["load", "pose", "canonicalise", "segment", "fit", "predict", "drape"]
+    assert any(s.startswith("drape:") for s in _SEEN)
+
+
+def test_save_writes_every_output(result, tmp_path):
+    files = result.save(tmp_path)
+    for name in ("pattern.json", "pattern.svg", "pattern.dxf", "garment.glb", "garment.obj", "body.obj",
+                 "canonical.png", "masks.png", "canonical_mask.png", "pose.png", "report.json"):
+        assert (tmp_path / name).is_file() and name in files, name
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert set(report["seconds"]) == set(result.seconds)
+    assert report["prediction"]["method"] == "retrieval baseline"
+    assert report["drape"]["intersecting_pairs"] == 0
+    import trimesh
+
+    glb = trimesh.load(tmp_path / "garment.glb", force="mesh")
+    assert len(glb.vertices) > 0 and glb.visual.uv is not None
+
+
+def test_any_stage_can_be_replaced():
+    from dwnb import Pipeline
+    from dwnb.stages import CanonicalImage
+
+    calls = []
+
+    class Mirror:
+        """A canonicaliser that only flips the photo (a real, if poor, canonicaliser)."""
+
+        name = "mirror"
+
+        def __call__(self, image):
+            calls.append(image.shape)
+            return CanonicalImage(np.ascontiguousarray(image[:, ::-1]), self.name)
+
+    res = Pipeline(canonicaliser=Mirror(), drape=False).run(DEMO)
+    assert calls and res.canonical.method == "mirror" and res.drape is None
+    assert res.canonical_mask.shape == res.canonical.image.shape[:2]
+    assert "drape" not in res.seconds
+
+
+def test_cancel_stops_the_run():
+    from dwnb import Pipeline, PipelineError
+
+    with pytest.raises(PipelineError, match="segment: cancelled"):
+        Pipeline(drape=False).run(DEMO, progress=lambda stage, k, n: stage != "segment")
+
+
+def test_bad_images_give_clear_errors(tmp_path):
+    from dwnb import Pipeline, PipelineError
+
+    pipe = Pipeline(drape=False)
+    bad = tmp_path / "bad.png"
+    bad.write_bytes(b"not an image")
+    with pytest.raises(PipelineError, match="load: "):
+        pipe.run(bad)
+    with pytest.raises(PipelineError, match="load: .*small"):
+        pipe.run(np.zeros((20, 20, 3), np.uint8))
+    with pytest.raises(PipelineError, match="pose: "):
+        pipe.run(np.full((300, 240, 3), 128, np.uint8))
+
+
+def test_cli_run_and_its_errors(tmp_path, capsys):
+    from dwnb.cli import main
+
+    assert main(["run", str(DEMO), "--out", str(tmp_path / "out"), "--no-drape"]) == 0
+    out = capsys.readouterr().out
+    assert "retrieval baseline" in out and (tmp_path / "out" / "pattern.json").is_file()
+    bad = tmp_path / "bad.jpg"
+    bad.write_bytes(b"\xff\xd8 broken")
+    assert main(["run", str(bad), "--out", str(tmp_path / "o2")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("dwnb run: error: load:") and "Traceback" not in err
+    assert main(["run", str(tmp_path / "missing.png"), "--out", str(tmp_path / "o3")]) == 2
+    assert "no such file" in capsys.readouterr().err
