@@ -121,14 +121,24 @@ def rotating(args):
     solver = ClothSolver(V, F, rest_uv=uv, obstacles=(S, SF))
     omega = 2 * np.pi / 2.5
     t0 = time.perf_counter()
+    done, its, dmin = 0, [], np.inf
     for i in range(args.rotating_steps):
+        if time.perf_counter() - t0 > args.rotating_wall:
+            break
         a = omega * 0.04 * (i + 1)
         R = np.array([[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]])
         st = solver.step(obstacle_vertices=S @ R.T)
         print(f"  step {i:2d}: {st.newton_iterations:3d} it, {st.kinematic_stages} stages, {st.num_contacts:5d} contacts, "
               f"min d {st.min_distance * 1e3:.4f} mm, {st.time_total:.2f} s (assembly {st.time_assembly:.2f}, "
-              f"solve {st.time_solve:.2f}, broad {st.time_broad_phase:.2f}, ccd {st.time_ccd:.2f})", flush=True)
-    print(f"  {(time.perf_counter() - t0) / args.rotating_steps:.2f} s/step")
+              f"solve {st.time_solve:.2f}, broad {st.time_broad_phase:.2f}, ccd {st.time_ccd:.2f}), "
+              f"sphere turned {np.degrees(a):.0f} deg", flush=True)
+        done += 1
+        its.append(st.newton_iterations)
+        dmin = min(dmin, st.min_distance)
+    print(f"  {done} steps ({done * 0.04:.2f} s simulated, sphere turned {np.degrees(omega * 0.04 * done):.0f} deg): "
+          f"{(time.perf_counter() - t0) / max(done, 1):.2f} s/step, {np.mean(its):.1f} Newton it/step, "
+          f"smallest distance {dmin * 1e3:.4f} mm (thickness {THICKNESS * 1e3:.3f}), "
+          f"intersections at the end: {has_intersections(solver.positions, F, (solver.obstacle_positions, SF))}")
 
 
 if __name__ == "__main__":
@@ -136,7 +146,10 @@ if __name__ == "__main__":
     p.add_argument("--steps", type=int, default=15)
     p.add_argument("--rotating", action="store_true")
     p.add_argument("--rotating-steps", type=int, default=3)
+    p.add_argument("--rotating-wall", type=float, default=float("inf"), help="stop (c) after this many seconds")
+    p.add_argument("--skip-drop", action="store_true", help="run (c) alone")
     args = p.parse_args()
-    drop(args)
+    if not args.skip_drop:
+        drop(args)
     if args.rotating:
         rotating(args)

@@ -46,6 +46,13 @@ def signed_distances(points, S, SF):
     return signed_distance(S, SF, points)
 
 
+def intersections(x, F, S, SF):
+    """Exact tests on a final state: 'none', or which of cloth-sphere / cloth-cloth cross."""
+    found = [name for name, hit in (("cloth-sphere", has_intersections(x, F, (S, SF), self_intersections=False)),
+                                    ("cloth-cloth", has_intersections(x, F, None, self_intersections=True))) if hit]
+    return " and ".join(found) or "none"
+
+
 def run_dwnb(seconds, S, SF):
     V, F, uv = square_cloth(50, 1.0, height=HEIGHT)
     solver = ClothSolver(V, F, rest_uv=uv, obstacles=(S, SF))
@@ -62,7 +69,7 @@ def run_dwnb(seconds, S, SF):
     deepest = max(deepest, -sd.min())
     return dict(name="dwnb (IPC, dt 0.04)", wall=wall, steps=steps, sim=steps * solver.settings.dt, x=x, F=F,
                 deepest=max(deepest, 0.0), min_sd=sd.min(), iterations=np.mean(its),
-                intersects=has_intersections(x, F, (S, SF)))
+                intersects=intersections(x, F, S, SF))
 
 
 def run_newton(seconds, S, SF, fps=60, substeps=10, iterations=10):
@@ -86,8 +93,7 @@ def run_newton(seconds, S, SF, fps=60, substeps=10, iterations=10):
     model.soft_contact_kd = 1.0e-1
     model.soft_contact_mu = 0.2
     solver = newton.solvers.SolverVBD(model, iterations=iterations, particle_enable_self_contact=True,
-                                      particle_self_contact_radius=THICKNESS / 2,
-                                      particle_self_contact_margin=2 * THICKNESS)
+                                      particle_self_contact_margin=THICKNESS, particle_self_contact_gap=THICKNESS)
     pipeline = newton.CollisionPipeline(model)
     contacts = pipeline.contacts()
     s0, s1, control = model.state(), model.state(), model.control()
@@ -116,7 +122,7 @@ def run_newton(seconds, S, SF, fps=60, substeps=10, iterations=10):
     sd = signed_distances(x, S, SF)
     return dict(name=f"newton VBD ({fps} fps x {substeps} substeps x {iterations} it)", wall=wall,
                 steps=(frames - 1) * substeps, sim=(frames - 1) / fps, x=x, F=F, deepest=max(deepest, 0.0),
-                min_sd=sd.min(), compile=compile_s, intersects=has_intersections(x, F, (S, SF)))
+                min_sd=sd.min(), compile=compile_s, intersects=intersections(x, F, S, SF))
 
 
 def main():
