@@ -226,12 +226,19 @@ def first_intersection(vertices, faces, obstacles=None, self_intersections: bool
     return int(a), int(b)
 
 
-def has_intersections(vertices, faces, obstacles=None, self_intersections: bool = True) -> bool:
-    """Exact test (CGAL predicates): does the cloth cross itself (faces sharing a vertex excepted) or an obstacle?"""
+def has_intersections(vertices, faces, obstacles=None, self_intersections: bool = True, seams=None) -> bool:
+    """Exact test (CGAL predicates): does the cloth cross itself (faces sharing a vertex excepted) or an obstacle?
+    seams: optional #S by 2 vertex pairs to be sewn; faces touching the two sides of a
+    seam count as adjacent (as the solver treats them), without moving any vertex."""
     V = _points(vertices, "vertices")
     F = _indices(faces, "faces", 3)
     OV, OF = _merge_obstacles(obstacles)
-    return _c.find_intersection(V, F, OV, OF, self_intersections)[1] >= 0
+    rep = None
+    if seams is not None and len(seams):
+        from .topology import weld_map
+
+        rep = np.ascontiguousarray(weld_map(len(V), _indices(seams, "seams", 2)), dtype=np.int64)
+    return _c.find_intersection(V, F, OV, OF, self_intersections, rep)[1] >= 0
 
 
 _MEMBRANE_MODELS = {"stvk": 0, "tension_field": 1}

@@ -185,7 +185,8 @@ void define_kernels(nb::module_ &m) {
     return additive_ccd(points(x, 4, "x"), points(dx, 4, "dx"), to_kind(kind), dmin, tmax, eta);
   }, nb::arg("kind"), nb::arg("x"), nb::arg("dx"), nb::arg("dmin"), nb::arg("tmax") = 1.0, nb::arg("eta") = 0.9,
      "time of impact in [0, tmax] (or inf) of the stencil moving from x to x + dx, keeping distance > dmin");
-  m.def("find_intersection", [](Rows3 vertices, Index3 faces, Rows3 obstacle_vertices, Index3 obstacle_faces, bool self) {
+  m.def("find_intersection", [](Rows3 vertices, Index3 faces, Rows3 obstacle_vertices, Index3 obstacle_faces, bool self,
+                                std::optional<nb::ndarray<const std::int64_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>> rep) {
     const std::size_t n = vertices.shape(0), m2 = obstacle_vertices.shape(0);
     std::vector<double> X(vertices.data(), vertices.data() + 3 * n);
     X.insert(X.end(), obstacle_vertices.data(), obstacle_vertices.data() + 3 * m2);
@@ -196,13 +197,25 @@ void define_kernels(nb::module_ &m) {
       if (static_cast<std::size_t>(i) >= m2) throw std::invalid_argument("obstacle_faces: index out of range");
       i += static_cast<std::int32_t>(n);
     }
+    std::vector<std::int32_t> reps;
+    if (rep) {
+      if (rep->shape(0) != n) throw std::invalid_argument("rep: expected one representative per cloth vertex");
+      reps.resize(n + m2);
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::int64_t r = rep->data()[i];
+        if (r < 0 || static_cast<std::size_t>(r) >= n) throw std::invalid_argument("rep: index out of range");
+        reps[i] = static_cast<std::int32_t>(r);
+      }
+      for (std::size_t i = 0; i < m2; ++i) reps[n + i] = static_cast<std::int32_t>(n + i);
+    }
     IntersectingPair r;
     {
       nb::gil_scoped_release release;
-      r = find_intersection(X, F, G, self);
+      r = find_intersection(X, F, G, self, rep ? &reps : nullptr);
     }
     return nb::make_tuple(r.face_a, r.face_b);
   }, nb::arg("vertices"), nb::arg("faces"), nb::arg("obstacle_vertices"), nb::arg("obstacle_faces"), nb::arg("self_test") = true,
+     nb::arg("rep") = nb::none(),
      "exact test; (cloth face, other face) of one intersecting pair, or (-1, -1). Other faces >= #F are obstacle faces.");
 }
 

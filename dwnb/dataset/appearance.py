@@ -71,18 +71,22 @@ def garment_look(rng: np.random.Generator, garment) -> dict:
                             "period_cm": round(period, 2), "angle_deg": round(float(np.degrees(angle)), 1)}}
 
 
-def body_look(rng: np.random.Generator, body) -> tuple[np.ndarray, dict]:
+def body_look(rng: np.random.Generator, body, garment_kind: str = "upper") -> tuple[np.ndarray, dict]:
     """(#V, 3) body vertex colours: a random skin tone, hair, shoes, and plain
-    underclothes in a random dark or neutral colour (the regions of
-    dwnb.body.synthetic.body_colors), with a description."""
+    underclothes in a random dark or neutral colour where the garment leaves the
+    body bare (shorts under an upper garment, a top above a lower one; the regions of
+    dwnb.body.synthetic.body_colors), with a description. garment_kind: 'upper',
+    'lower' or 'full' (a dress or jumpsuit: no underclothes)."""
     from ..body import synthetic as syn
 
     base = syn.body_colors(body)
     skin = _SKIN_TONES[rng.integers(len(_SKIN_TONES))] * rng.uniform(0.95, 1.05)
     under = _hsv(rng.uniform(), rng.uniform(0, 0.3), rng.uniform(0.15, 0.5))
     hair = _hsv(rng.uniform(0.03, 0.1), rng.uniform(0.3, 0.8), rng.uniform(0.05, 0.45))
+    top = under if garment_kind == "lower" else skin
+    shorts = under if garment_kind == "upper" else skin
     out = base.copy()
-    for ref, new in ((syn._SKIN, skin), (syn._TOP, under), (syn._SHORTS, under), (syn._HAIR, hair)):
+    for ref, new in ((syn._SKIN, skin), (syn._TOP, top), (syn._SHORTS, shorts), (syn._HAIR, hair)):
         out[np.all(np.isclose(base, ref), axis=1)] = np.clip(new, 0, 1)
     return out, {"skin_rgb": np.clip(skin, 0, 1).round(3).tolist(), "underclothes_rgb": under.round(3).tolist(),
                  "hair_rgb": hair.round(3).tolist()}

@@ -46,6 +46,34 @@ def random_shape(rng: np.random.Generator):
                  weight=rng.uniform(0.25, 0.75), height=rng.uniform(0.2, 0.8), proportions=rng.uniform(0.3, 0.7))
 
 
+_KIND = {"tee": "upper", "tee_sleeveless": "upper", "jacket": "upper", "jacket_hood": "upper",
+         "pants_straight_sides": "lower", "wb_pants_straight": "lower", "skirt_2_panels": "lower",
+         "skirt_4_panels": "lower", "skirt_8_panels": "lower", "dress_sleeveless": "full",
+         "wb_dress_sleeveless": "full", "jumpsuit_sleeveless": "full"}
+
+
+def _fit_scale(shape, kind: str) -> float:
+    """Girth of ``shape`` over the default body's where the garment hangs (bust for
+    upper garments, hips for lower ones, the larger ratio for full ones), in [0.85, 1.35]."""
+    from ..body import measure
+
+    m, d = measure(shape), _default_measurements()
+    bust, hips = m.bust / d.bust, m.hips / d.hips
+    r = bust if kind == "upper" else hips if kind == "lower" else max(bust, hips)
+    return float(np.clip(r, 0.85, 1.35))
+
+
+_DEFAULT_MEASUREMENTS = []
+
+
+def _default_measurements():
+    from ..body import measure
+
+    if not _DEFAULT_MEASUREMENTS:
+        _DEFAULT_MEASUREMENTS.append(measure(None))
+    return _DEFAULT_MEASUREMENTS[0]
+
+
 def _mask_png(path: Path, object_id: np.ndarray, garment_id: int) -> None:
     from PIL import Image
 
@@ -91,12 +119,30 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     rng = np.random.default_rng([spec.seed, list(TEMPLATE_CLASSES).index(spec.garment_class), spec.index, 1])
     shape = random_shape(rng)
     pose_name = str(rng.choice(VIEW_POSES))
+    # The templates are sized for an average body; a design is scaled uniformly (seams
+    # keep matching) by the sampled body's girth over the default body's, so that it fits
+    # this body as it fits that one. The scaled pattern is the sample's pattern.
+    kind = _KIND[spec.garment_class]
+    scale = _fit_scale(shape, kind)
     pattern = Pattern.load(folder / "pattern.json")
+    if abs(scale - 1) > 1e-9:
+        from ..model.retrieval import scale_pattern
+
+        pattern = scale_pattern(pattern, scale)
+        pattern.name = spec.sample_id
+        pattern.save(folder / "pattern.json")
+        from ..pattern.export_svg import save_svg
+
+        save_svg(pattern, folder / "pattern.svg")
     garment = mesh_pattern(pattern, max_edge=max_edge)
+    # Dataset drapes: seams a few mm open are accepted (they do not show at these image
+    # sizes; meta.json keeps the gap), stitch springs 5 N/mm.
     config = DrapeConfig(max_edge=max_edge, max_settle_steps=int(s.get("max_settle_steps", 20)),
                          settle_speed=float(s.get("settle_speed", 0.05)),
                          pose_seconds=float(s.get("pose_seconds", 0.6)),
-                         settings=SolverSettings(max_step_seconds=float(s.get("max_step_seconds", 120.0))))
+                         max_open_gap=float(s.get("max_open_gap", 0.006)),
+                         settings=SolverSettings(max_step_seconds=float(s.get("max_step_seconds", 120.0)),
+                                                 spring_stiffness=float(s.get("spring_stiffness", 5000.0))))
     t_body = make_body(shape, named_pose("t_pose"))
     times = {}
     t0 = time.perf_counter()
@@ -114,7 +160,7 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     look_kwargs = {k: v for k, v in look.items() if k in ("color", "uv", "texture")}
     t0 = time.perf_counter()
     # canonical view: plain background, neutral look of the body, the garment's own look
-    t_colours, body_desc = body_look(rng, t_body)
+    t_colours, body_desc = body_look(rng, t_body, kind)
     cam = canonical_camera(t_body, size=size)
     bg = tuple(c / 255 for c in CANONICAL_BACKGROUND)
     res = render([RenderMesh(t_body.vertices, t_body.faces, colors=t_colours),
@@ -125,14 +171,18 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     times["render_canonical"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
+    # The views' pose by simulation; where the solver cannot carry the garment there (a
+    # pinch between limbs, a CCD stall), the views show the T-pose drape, and say so.
+    repose_error = None
     try:
         posed = repose(draped, pose_name, config=config)
-    except DrapeError as exc:
-        raise RuntimeError(f"repose to {pose_name}: {exc}") from None
+        if posed.report.intersecting_pairs:
+            raise DrapeError(f"the garment intersects ({posed.report.intersecting_pairs})")
+    except (DrapeError, RuntimeError) as exc:
+        repose_error = f"repose to {pose_name} failed ({exc}); views show the T-pose drape"
+        posed, pose_name = draped, "t_pose"
     times["repose"] = time.perf_counter() - t0
     prep = posed.report
-    if prep.intersecting_pairs:
-        raise RuntimeError(f"repose to {pose_name}: the garment intersects ({prep.intersecting_pairs})")
     _export_draped(garment, posed.vertices, folder / "garment_posed.obj")
 
     t0 = time.perf_counter()
@@ -152,8 +202,9 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
         _mask_png(folder / f"view_{k}_mask.png", res.object_id, 1)
         views.append({"image": f"view_{k}.png", "mask": f"view_{k}_mask.png", "camera": _camera_dict(cam),
                       "view": view_desc, "light": light_desc, "background": bg_desc,
-                      "made_by": f"garment_posed.obj (T-pose drape moved to {pose_name} by simulation) rendered "
-                                 "with dwnb.render (Embree), phong shading"})
+                      "made_by": (f"garment_posed.obj (T-pose drape moved to {pose_name} by simulation)"
+                                  if repose_error is None else "garment_tpose.obj (T-pose drape: " + repose_error + ")")
+                                 + " rendered with dwnb.render (Embree), phong shading"})
     times["render_views"] = time.perf_counter() - t0
 
     files = dict(meta["files"])
@@ -174,12 +225,14 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     meta.update({
         "files": files,
         "body": {"shape": shape.to_dict(), "pose": pose_name, "height_m": round(t_body.height, 4)},
+        "pattern_scale": round(scale, 5),
         "look": {"garment": look["description"], "body": body_desc},
         "canonical": {"image": "canonical.png", "mask": "canonical_mask.png",
                       "camera": _camera_dict(canonical_camera(t_body, size=size)),
                       "made_by": "garment_tpose.obj rendered with dwnb.render (Embree) through canonical_camera"},
         "views": views,
-        "drape": {"tpose": rep.to_dict(), "posed": prep.to_dict(), "max_edge_cm": max_edge},
+        "drape": {"tpose": rep.to_dict(), "posed": prep.to_dict(), "max_edge_cm": max_edge,
+                  "repose_error": repose_error},
         "seconds": {k: round(v, 3) for k, v in times.items()},
     })
     return meta

@@ -68,6 +68,7 @@ class DrapeConfig:
     sew_gap: float = 1e-3
     max_sew_steps: int = 60
     weld_gap: float = 0.01
+    max_open_gap: float = 2e-3
     pose_seconds: float = 1.0
     settle_speed: float = 0.01
     max_settle_steps: int = 50
@@ -262,13 +263,13 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
     if gap >= config.weld_gap:
         raise DrapeError(f"sewing: the largest stitch gap is still {gap * 1000:.1f} mm after "
                          f"{config.max_sew_steps} steps (weld_gap {config.weld_gap * 1000:.1f} mm)")
-    if gap >= 2 * config.sew_gap:
-        raise DrapeError(f"sewing: the largest stitch gap is {gap * 1000:.1f} mm and welding it is blocked")
+    if gap >= config.max_open_gap:
+        raise DrapeError(f"sewing: the largest stitch gap is {gap * 1000:.1f} mm and welding it is blocked "
+                         f"(max_open_gap {config.max_open_gap * 1000:.1f} mm)")
     seconds["sew"] = time.perf_counter() - t0
     weld = weld_map(len(X), np.concatenate(welded_pairs))
     if _intersects(X, F, pairs, BV, BF):
-        raise DrapeError(f"sewing: welding the seams (largest gap {gap * 1000:.1f} mm) would make the garment "
-                         "intersect itself or the body")
+        raise DrapeError(f"sewing: the sewn garment (largest gap {gap * 1000:.1f} mm) intersects itself or the body")
     if len(np.concatenate(welded_pairs)):
         notes.append("seams welded (collision-free) once the springs had closed them")
 
@@ -311,7 +312,7 @@ def _weld_layer(solver, g, config) -> bool:
     no triangle ends beyond the strain limit. Returns False, leaving the seams to
     the springs, when either check fails."""
     x = solver.positions
-    if _stitch_gap(x, g.stitch_pairs) >= 2 * config.sew_gap:
+    if _stitch_gap(x, g.stitch_pairs) >= max(2 * config.sew_gap, config.max_open_gap):
         return False
     weld = weld_map(g.num_vertices, g.stitch_pairs)
     target = _weld_positions(x, weld)
@@ -453,10 +454,9 @@ def named_pose_of(pose):
 
 
 def _intersects(X, F, pairs, BV, BF) -> bool:
-    """The exact test on the sewn garment: stitch pairs welded (a seam's two sides are
-    one edge of the garment), against itself and the body."""
-    rep = weld_map(len(X), pairs)
-    return has_intersections(X, rep[F], [(BV, BF)])
+    """The exact test on the sewn garment, against itself and the body: faces on the two
+    sides of a seam count as adjacent (welded seams share their vertices outright)."""
+    return has_intersections(X, F, [(BV, BF)], seams=pairs)
 
 
 def _on_body(X, garments, offsets, kinds, body, tolerance: float = 0.04) -> bool:

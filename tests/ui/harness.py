@@ -4,12 +4,12 @@ headless Chromium, driven by Python playwright, looks at the page.
 The served notebook's contract, which the tests rely on: it shows one
 ``StageView`` (``.dwnb-stage-view``) with pages titled "Pattern" (a
 ``PatternView``), "3D" (a ``MeshView``) and "Edit" (a ``PatternEditor``).
-The tour notebook meets it now; the quickstart (``dwnb.show(pipeline.run(img))``)
-will when the pipeline lands, and then NOTEBOOK below is the one line to change.
+The quickstart notebook (``dwnb.show(pipeline.run(img))``) meets it: its
+PipelineView has those pages among the others (Photo, Canonical, Masks, Pose).
 
 Run as a script to refresh the README's screenshot::
 
-    .venv/bin/python tests/ui/harness.py docs/images/widgets_tour.png
+    .venv/bin/python tests/ui/harness.py docs/images/quickstart.png
 """
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
-NOTEBOOK = ROOT / "notebooks" / "00_widgets_tour.ipynb"
+NOTEBOOK = ROOT / "notebooks" / "01_quickstart.ipynb"
 CHROMIUM = Path("/usr/bin/chromium")
 # As root, software WebGL (SwiftShader), nothing fetched from outside; playwright adds --headless.
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -36,7 +36,7 @@ VIEWPORT = {"width": 1500, "height": 1100}
 # pythreejs 2.4.2 logs this when it sets up a DirectionalLightShadow; nothing is wrong.
 HARMLESS_CONSOLE_ERRORS = ("Error setting state: t.on is not a function",)
 SERVER_START_S = 60   # Voila up and listening
-PAGE_LOAD_S = 120     # the notebook executed and its widgets rendered
+PAGE_LOAD_S = 600     # the notebook executed (the whole pipeline, drape included) and its widgets rendered
 WAIT_S = 20           # any one change to appear on the page
 
 
@@ -187,7 +187,7 @@ def wait_until(check, timeout: float = WAIT_S, interval: float = 0.25, what: str
         time.sleep(interval)
 
 
-def save_screenshot(path: Path, tab: str = "Edit") -> Path:
+def save_screenshot(path: Path, tab: str = "3D") -> Path:
     """Serve NOTEBOOK, open its ``tab`` page and write a PNG of the stage view to ``path``."""
     from playwright.sync_api import sync_playwright
 
@@ -213,4 +213,4 @@ if __name__ == "__main__":
     reason = missing_requirements()
     if reason:
         sys.exit(reason)
-    print(save_screenshot(Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "docs/images/widgets_tour.png"))
+    print(save_screenshot(Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "docs/images/quickstart.png"))

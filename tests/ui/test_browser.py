@@ -12,7 +12,7 @@ import numpy as np
 
 from .harness import ROOT, changed_fraction, drawn_fraction, png_pixels, wait_until
 
-SCREENSHOT = ROOT / "docs" / "images" / "widgets_tour.png"
+SCREENSHOT = ROOT / "docs" / "images" / "quickstart.png"
 
 
 def visible_canvas(page, scope=None):
@@ -121,7 +121,7 @@ def test_an_edit_changes_the_drawing_and_after_meshing_the_3d_view(page):
 def test_readme_screenshot(page, tmp_path):
     """The README's picture of the view, taken from this page (written to docs/images
     only with DWNB_UPDATE_SCREENSHOTS=1, so a test run leaves the checkout as it was)."""
-    page.select_tab("Edit")
+    page.select_tab("3D")
     target = SCREENSHOT if os.environ.get("DWNB_UPDATE_SCREENSHOTS") == "1" else tmp_path / SCREENSHOT.name
     page.stage().screenshot(path=str(target))
     pixels = png_pixels(Path(target).read_bytes())
