@@ -135,6 +135,11 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
 
         save_svg(pattern, folder / "pattern.svg")
     garment = mesh_pattern(pattern, max_edge=max_edge)
+    if abs(scale - 1) > 1e-9:  # the flat mesh of the pattern as saved
+        import json as _json
+
+        garment.export(folder / "garment_flat.obj")
+        (folder / "garment_flat.stitches.json").write_text(_json.dumps(garment.stitches_json()) + "\n")
     # Dataset drapes: seams a few mm open are accepted (they do not show at these image
     # sizes; meta.json keeps the gap), stitch springs 5 N/mm.
     config = DrapeConfig(max_edge=max_edge, max_settle_steps=int(s.get("max_settle_steps", 20)),
@@ -208,6 +213,7 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     times["render_views"] = time.perf_counter() - t0
 
     files = dict(meta["files"])
+    files["pattern.json"] = "the sampled sewing pattern scaled to the body by pattern_scale, GarmentCode JSON in cm"
     files.update({
         "body.json": "anny shape (phenotypes) and the views' pose",
         "garment_tpose.obj": "the garment sewn and draped on the body in the T-pose (metres, y up, atlas UVs)",
