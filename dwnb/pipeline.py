@@ -129,10 +129,12 @@ class PipelineResult:
         Image.fromarray(draw_landmarks(self.image, self.pose)).save(out / "pose.png")
         put("pose.png", "pose landmarks over the photo")
         pat = self.pattern
-        for fmt in ("json", "svg", "dxf"):
+        pat.save(out / "pattern.json")
+        put("pattern.json", f"the predicted sewing pattern, GarmentCode JSON in cm ({self.prediction.method})")
+        for fmt in ("svg", "dxf"):
             path = out / f"pattern.{fmt}"
             export_pattern(pat, path)
-            put(path.name, f"the predicted sewing pattern ({self.prediction.method})")
+            put(path.name, f"its true-to-scale drawing ({fmt.upper()})")
         self.body.save(out / "body.obj")
         put("body.obj", "the fitted body (metres, y up)")
         if self.drape is not None:
@@ -284,7 +286,9 @@ class Pipeline:
         prediction = stage("predict", predict)
         draped = None
         if self.drape:
-            config = self.drape_config or DrapeConfig()
+            # where the solver cannot carry the garment all the way into the fitted pose, the
+            # run keeps it as far as it got (the drape report's notes say how far)
+            config = self.drape_config or DrapeConfig(max_edge=6.0, allow_partial_pose=True)
 
             def drape_progress(name, k, n):
                 if progress is not None:

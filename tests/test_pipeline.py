@@ -16,7 +16,8 @@ def result():
     from dwnb import DrapeConfig, Pipeline
 
     seen = []
-    res = Pipeline(drape_config=DrapeConfig(max_edge=8.0, max_settle_steps=10, settle_speed=0.05)).run(
+    res = Pipeline(drape_config=DrapeConfig(max_edge=8.0, max_settle_steps=10, settle_speed=0.05,
+                                            allow_partial_pose=True)).run(
         DEMO, progress=lambda stage, k, n: seen.append(stage))
     _SEEN[:] = seen
     return res

@@ -59,8 +59,8 @@ def test_scale_pattern_scales_every_length_and_keeps_seams():
     p = d.pattern
     q = scale_pattern(p, 1.1)
     q.validate()
-    assert q.total_seam_length() == pytest.approx(1.1 * p.total_seam_length(), rel=1e-9)
-    assert q.area() == pytest.approx(1.21 * p.area(), rel=1e-9)
+    assert q.total_seam_length() == pytest.approx(1.1 * p.total_seam_length(), rel=1e-7)
+    assert q.area() == pytest.approx(1.21 * p.area(), rel=1e-7)  # JSON numbers are rounded
 
 
 def test_design_frame_survives_garmentcode_json(tmp_path):

@@ -16,7 +16,7 @@ def register(sub) -> None:
     p.add_argument("--canonicaliser", choices=CANONICALISERS, default="offline",
                    help="offline pose-driven warp (default), or a hosted image model configured by environment "
                         "variables (docs/pipeline.md)")
-    p.add_argument("--max-edge", type=float, default=4.0, metavar="CM", help="drape mesh resolution (default 4 cm)")
+    p.add_argument("--max-edge", type=float, default=6.0, metavar="CM", help="drape mesh resolution (default 6 cm)")
     p.add_argument("--no-drape", action="store_true", help="stop after the pattern (no cloth simulation)")
     p.add_argument("--index", type=Path, default=None, help="retrieval index (default: the one shipped with dwnb)")
     p.set_defaults(func=run)
@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"{args.image}: no such file")
     pipe = Pipeline(canonicaliser=_canonicaliser(args.canonicaliser),
                     predictor=RetrievalPredictor(args.index) if args.index else None,
-                    drape_config=DrapeConfig(max_edge=args.max_edge), drape=not args.no_drape)
+                    drape_config=DrapeConfig(max_edge=args.max_edge, allow_partial_pose=True), drape=not args.no_drape)
     start = time.perf_counter()
     tty = sys.stderr.isatty()
 

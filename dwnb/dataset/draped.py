@@ -147,7 +147,9 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
                          pose_seconds=float(s.get("pose_seconds", 0.6)),
                          max_open_gap=float(s.get("max_open_gap", 0.006)),
                          settings=SolverSettings(max_step_seconds=float(s.get("max_step_seconds", 120.0)),
-                                                 spring_stiffness=float(s.get("spring_stiffness", 5000.0))))
+                                                 spring_stiffness=float(s.get("spring_stiffness", 5000.0)),
+                                                 # a repose that needs more stages is given up early
+                                                 max_kinematic_stages=int(s.get("max_kinematic_stages", 16))))
     t_body = make_body(shape, named_pose("t_pose"))
     times = {}
     t0 = time.perf_counter()

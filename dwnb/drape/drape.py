@@ -69,6 +69,7 @@ class DrapeConfig:
     max_sew_steps: int = 60
     weld_gap: float = 0.01
     max_open_gap: float = 2e-3
+    allow_partial_pose: bool = False
     pose_seconds: float = 1.0
     settle_speed: float = 0.01
     max_settle_steps: int = 50
@@ -288,10 +289,10 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
     sewn = _Welded(X, F, weld)
     solver = ClothSolver(sewn.vertices, sewn.faces, rest, springs=sewn.springs(pairs), obstacles=[(BV, BF)],
                          material=config.material, settings=config.settings)
-    end_body = _move_and_settle(solver, shape, design_body, target_pose, config, record, tick, seconds, notes,
-                                sewn.expand)
+    end_body, x_end = _move_and_settle(solver, shape, design_body, target_pose, config, record, tick, seconds,
+                                       notes, sewn.expand)
 
-    X = sewn.expand(solver.positions)
+    X = sewn.expand(x_end)
     EV, EF = end_body.skin
     crossing = _intersects(X, F, pairs, EV, EF)
     on_body = _on_body(X, garments, offsets, kinds, end_body)
@@ -367,7 +368,9 @@ def _move_and_settle(solver, shape, start_body, target_pose, config, record, tic
                      expand=lambda x: x):
     """Moves the body (a kinematic obstacle) from start_body's pose to target_pose over
     config.pose_seconds (no motion when they are the same pose), then steps until the
-    fastest vertex is slower than config.settle_speed. Returns the final body."""
+    fastest vertex is slower than config.settle_speed. Returns the final body and the
+    cloth positions that go with it (with config.allow_partial_pose, a step the solver
+    cannot take ends the motion there, and the notes say so)."""
     from ..body import interpolate_poses, make_body
 
     t0 = time.perf_counter()
@@ -375,18 +378,37 @@ def _move_and_settle(solver, shape, start_body, target_pose, config, record, tic
     moves = target_pose is not None and not np.allclose(target_pose.rotvecs, start_body.pose.rotvecs)
     n_pose = max(1, math.ceil(config.pose_seconds / dt)) if moves else 0
     end_body = start_body
+    last = solver.positions
     for k in range(1, n_pose + 1):
-        end_body = make_body(shape, interpolate_poses(start_body.pose, target_pose, k / n_pose))
-        figures = solver.step(obstacle_vertices=end_body.skin[0])
-        record(figures, expand(solver.positions))
+        body_k = make_body(shape, interpolate_poses(start_body.pose, target_pose, k / n_pose))
+        try:
+            figures = solver.step(obstacle_vertices=body_k.skin[0])
+        except RuntimeError as exc:
+            if not config.allow_partial_pose:
+                raise
+            # the state after the last completed step goes with that step's body
+            notes.append(f"stopped {k - 1}/{n_pose} of the way to the target pose: {exc}")
+            seconds["pose"] = seconds.get("pose", 0.0) + time.perf_counter() - t0
+            return end_body, last
+        end_body = body_k
+        last = solver.positions
+        record(figures, expand(last))
         tick("pose", k, n_pose)
     seconds["pose"] = seconds.get("pose", 0.0) + time.perf_counter() - t0
     t0 = time.perf_counter()
     settled = False
     figures = None
     for k in range(1, config.max_settle_steps + 1):
-        figures = solver.step()
-        record(figures, expand(solver.positions))
+        try:
+            figures = solver.step()
+        except RuntimeError as exc:
+            if not config.allow_partial_pose:
+                raise
+            notes.append(f"settling stopped after {k - 1} steps: {exc}")
+            figures = None
+            break
+        last = solver.positions
+        record(figures, expand(last))
         tick("settle", k, config.max_settle_steps)
         if figures.max_speed < config.settle_speed:
             settled = True
@@ -394,7 +416,7 @@ def _move_and_settle(solver, shape, start_body, target_pose, config, record, tic
     if not settled and figures is not None:
         notes.append(f"not settled after {config.max_settle_steps} steps (last max speed {figures.max_speed:.3f} m/s)")
     seconds["settle"] = seconds.get("settle", 0.0) + time.perf_counter() - t0
-    return end_body
+    return end_body, last
 
 
 def repose(result: DrapeResult, pose, config: DrapeConfig = DrapeConfig(),
@@ -431,9 +453,9 @@ def repose(result: DrapeResult, pose, config: DrapeConfig = DrapeConfig(),
     solver = ClothSolver(sewn.vertices, sewn.faces, result.rest_positions, springs=sewn.springs(pairs),
                          obstacles=[(BV, BF)],
                          material=config.material, settings=config.settings)
-    end_body = _move_and_settle(solver, result.body.shape, result.body, target_pose, config, record, tick, seconds,
-                                notes, sewn.expand)
-    X = sewn.expand(solver.positions)
+    end_body, x_end = _move_and_settle(solver, result.body.shape, result.body, target_pose, config, record, tick,
+                                       seconds, notes, sewn.expand)
+    X = sewn.expand(x_end)
     EV, EF = end_body.skin
     kinds = [placement_offset(g.pattern, g.vertices, result.design_body)[1] for g in result.garments]
     report = DrapeReport(
