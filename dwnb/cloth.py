@@ -100,6 +100,7 @@ class StepFigures:
     ccd_limited_steps: int
     line_search_halvings: int
     kinematic_stages: int
+    carried_stages: int        # of those, stages that carried the cloth in contact along with the obstacle
     symbolic_analyses: int
     projected_iterations: int
     decrement_stops: int       # Newton solves of this step ended by the decrement test

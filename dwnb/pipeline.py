@@ -288,7 +288,7 @@ class Pipeline:
         if self.drape:
             # where the solver cannot carry the garment all the way into the fitted pose, the
             # run keeps it as far as it got (the drape report's notes say how far)
-            config = self.drape_config or DrapeConfig(max_edge=6.0, allow_partial_pose=True)
+            config = self.drape_config or DrapeConfig(max_edge=6.0, max_settle_steps=15, allow_partial_pose=True)
 
             def drape_progress(name, k, n):
                 if progress is not None:

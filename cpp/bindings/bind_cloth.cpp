@@ -256,6 +256,7 @@ void define_types(nb::module_ &m) {
       .def_ro("ccd_limited_steps", &StepStats::ccd_limited_steps)
       .def_ro("line_search_halvings", &StepStats::line_search_halvings)
       .def_ro("kinematic_stages", &StepStats::kinematic_stages)
+      .def_ro("carried_stages", &StepStats::carried_stages)
       .def_ro("symbolic_analyses", &StepStats::symbolic_analyses)
       .def_ro("projected_iterations", &StepStats::projected_iterations)
       .def_ro("decrement_stops", &StepStats::decrement_stops)

@@ -86,6 +86,7 @@ struct StepStats {
   int ccd_limited_steps = 0;  // Newton iterations whose step CCD shortened
   int line_search_halvings = 0;
   int kinematic_stages = 0;
+  int carried_stages = 0;  // kinematic stages that carried the cloth in contact along
   int symbolic_analyses = 0;
   int projected_iterations = 0;  // Newton iterations that used the per-element PSD projection  // sparsity-pattern analyses of the Newton matrix (the rest only refactorise)
   int decrement_stops = 0;    // Newton solves ended by the scene-scaled test (the rest: |p|_inf / dt, stall, or round-off)
@@ -166,6 +167,7 @@ class ClothSolver {
   // dmin + dhat anywhere on the segment (a superset; exact distances decide later).
   double sweep(const std::vector<double> &X, const std::vector<double> *P, std::vector<ContactStencil> *contacts);
   void compute_kappa();
+  std::vector<double> carried_motion(const std::vector<double> &D);
   void build_friction();
   void newton(StepStats &stats, double deadline);
   double max_strain() const;

@@ -270,6 +270,18 @@ StepStats ClothSolver::step(const double *obstacle_t1, const double *fixed_t1) {
     double alpha = 1;
     if (any) {
       alpha = std::min(1.0, ccd_step_bound(X_, D));
+      if (alpha < 1) {
+        // Cloth resting on a moving obstacle (pressed to the thickness by gravity or
+        // seams) blocks it: try carrying the cloth in contact along with the obstacle
+        // part it touches, which the CCD bound of the combined motion then checks.
+        std::vector<double> C = carried_motion(D);
+        const double carried_alpha = std::min(1.0, ccd_step_bound(X_, C));
+        if (carried_alpha > alpha) {
+          D.swap(C);
+          alpha = carried_alpha;
+          ++st.carried_stages;
+        }
+      }
       if (!(alpha > 0)) throw std::runtime_error("cloth step: a kinematic vertex is at the thickness and cannot move");
       // Scripted vertices may also over-stretch the cloth past the strain limit:
       // shorten the stage until the potential is finite again.
@@ -280,7 +292,10 @@ StepStats ClothSolver::step(const double *obstacle_t1, const double *fixed_t1) {
         if (k == 40) throw std::runtime_error("cloth step: kinematic vertices exceed the strain limit however little they move");
         alpha *= 0.5;
       }
-      for (std::size_t i = 0; i < X_.size(); ++i) X_[i] = alpha >= 1 && D[i] != 0 ? target[i] : X_[i] + alpha * D[i];
+      for (std::size_t i = 0; i < X_.size(); ++i) {
+        const bool kinematic = dof_[i / 3] < 0;
+        X_[i] = alpha >= 1 && kinematic && D[i] != 0 ? target[i] : X_[i] + alpha * D[i];
+      }
     }
     ++st.kinematic_stages;
     newton(st, deadline);
@@ -295,6 +310,38 @@ StepStats ClothSolver::step(const double *obstacle_t1, const double *fixed_t1) {
   st.kappa = kappa_;
   st.time_total = now_s() - t_begin;
   return st;
+}
+
+std::vector<double> ClothSolver::carried_motion(const std::vector<double> &D) {
+  // D moves the kinematic vertices only. Each free cloth vertex of a contact stencil
+  // (within dmin + dhat) whose other side is kinematic gets that side's mean motion;
+  // a vertex in several stencils takes the largest.
+  std::vector<ContactStencil> contacts;
+  collect_contacts(X_, contacts);
+  std::vector<double> C = D, best(n_, 0.0);
+  auto kinematic = [&](std::int32_t v) { return dof_[v] < 0; };
+  for (const ContactStencil &c : contacts) {
+    const int split = c.kind == ContactKind::FaceVertex ? 1 : 2;  // first side: [0, split), second: [split, 4)
+    for (int side = 0; side < 2; ++side) {
+      const int a0 = side == 0 ? 0 : split, a1 = side == 0 ? split : 4;  // the cloth side
+      const int b0 = side == 0 ? split : 0, b1 = side == 0 ? 4 : split;  // the kinematic side
+      bool other_kinematic = true, mine_free = false;
+      for (int k = b0; k < b1; ++k) other_kinematic = other_kinematic && kinematic(c.v[k]);
+      for (int k = a0; k < a1; ++k) mine_free = mine_free || !kinematic(c.v[k]);
+      if (!other_kinematic || !mine_free) continue;
+      Vec3 m = Vec3::Zero();
+      for (int k = b0; k < b1; ++k) m += row(D, c.v[k]);
+      m /= static_cast<double>(b1 - b0);
+      const double size = m.norm();
+      for (int k = a0; k < a1; ++k) {
+        const std::int32_t v = c.v[k];
+        if (kinematic(v) || static_cast<std::size_t>(v) >= n_ || size <= best[v]) continue;
+        best[v] = size;
+        for (int j = 0; j < 3; ++j) C[3 * v + j] = m[j];
+      }
+    }
+  }
+  return C;
 }
 
 std::vector<StepStats> ClothSolver::simulate(int num_steps, const double *obstacle_frames, const double *fixed_frames,

@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"{args.image}: no such file")
     pipe = Pipeline(canonicaliser=_canonicaliser(args.canonicaliser),
                     predictor=RetrievalPredictor(args.index) if args.index else None,
-                    drape_config=DrapeConfig(max_edge=args.max_edge, allow_partial_pose=True), drape=not args.no_drape)
+                    drape_config=DrapeConfig(max_edge=args.max_edge, max_settle_steps=15, allow_partial_pose=True), drape=not args.no_drape)
     start = time.perf_counter()
     tty = sys.stderr.isatty()
 
