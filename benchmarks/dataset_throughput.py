@@ -36,14 +36,14 @@ def main(argv=None) -> int:
     max_edge = float(manifest.get("settings", {}).get("max_edge", 2.0))
     rows = finished_samples(root)
     metas = [json.loads((root / r["path"] / "meta.json").read_text()) for r in rows]
-    metas = [m for m in metas if "seconds" in m]
+    metas = [m for m in metas if "stage_seconds" in m]
     if not metas:
         raise SystemExit(f"{root}: no finished draped samples")
     failures = (root / "failures.jsonl").read_text().splitlines() if (root / "failures.jsonl").is_file() else []
 
     t_sample, t_mesh = [], []
     for k in range(args.designs):
-        cls = TEMPLATE_CLASSES[k % len(TEMPLATE_CLASSES)]
+        cls = list(TEMPLATE_CLASSES)[k % len(TEMPLATE_CLASSES)]
         t0 = time.perf_counter()
         d = sample_design(load_template(cls), np.random.default_rng(1000 + k))
         t1 = time.perf_counter()
@@ -54,11 +54,11 @@ def main(argv=None) -> int:
 
     views = [len(m.get("views", [])) for m in metas]
     stage = {"sample": np.mean(t_sample), "mesh": np.mean(t_mesh),
-             "drape (T-pose)": np.mean([m["seconds"]["drape_tpose"] for m in metas]),
-             "re-pose": np.mean([m["seconds"]["repose"] for m in metas]),
-             "render (canonical + views)": np.mean([m["seconds"]["render_canonical"] + m["seconds"]["render_views"]
+             "drape (T-pose)": np.mean([m["stage_seconds"]["drape_tpose"] for m in metas]),
+             "re-pose": np.mean([m["stage_seconds"]["repose"] for m in metas]),
+             "render (canonical + views)": np.mean([m["stage_seconds"]["render_canonical"] + m["stage_seconds"]["render_views"]
                                                     for m in metas])}
-    per_view_render = np.mean([m["seconds"]["render_views"] / max(len(m["views"]), 1) for m in metas])
+    per_view_render = np.mean([m["stage_seconds"]["render_views"] / max(len(m["views"]), 1) for m in metas])
     whole = np.mean([r["seconds"] for r in rows])
     reposed = sum(1 for m in metas if not m["drape"].get("repose_error"))
     by_class = defaultdict(list)
@@ -70,7 +70,7 @@ def main(argv=None) -> int:
     for name, sec in stage.items():
         print(f"{name:28s} {sec:11.2f} {60 / sec if sec > 0 else float('inf'):21.1f}")
     print(f"{'whole sample (worker)':28s} {whole:11.2f} {60 / whole:21.2f}")
-    ten = whole - stage["render (canonical + views)"] + np.mean([m["seconds"]["render_canonical"] for m in metas]) \
+    ten = whole - stage["render (canonical + views)"] + np.mean([m["stage_seconds"]["render_canonical"] for m in metas]) \
         + 10 * per_view_render
     print(f"with 10 views: {ten:.1f} CPU-s per sample (target 15); 25,000 samples: {25_000 * ten / 3600:.0f} CPU-hours")
     print("per class (s / sample): " + ", ".join(f"{c} {np.mean(v):.0f} (n={len(v)})"

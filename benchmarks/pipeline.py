@@ -76,7 +76,7 @@ def _queries(root: Path, split: str, views: int, segment: bool):
                               photo_landmarks=pose.landmarks), None
 
 
-def accuracy(root: Path, index_path, views: int, segment: bool) -> dict:
+def accuracy(root: Path, index_path, views: int, segment: bool, split: str = "test") -> dict:
     from dwnb.model.metrics import evaluate_patterns
     from dwnb.model.retrieval import RetrievalIndex, RetrievalPredictor
     from dwnb.pattern import Pattern
@@ -88,7 +88,7 @@ def accuracy(root: Path, index_path, views: int, segment: bool) -> dict:
     majority_class = Counter(index.classes).most_common(1)[0][0]
     majority = pattern_from_dict(index.patterns[index.classes.index(majority_class)], name="majority")
     preds, majors, truths, hits, skipped, true_classes = [], [], [], [], Counter(), []
-    for meta, query, why in _queries(root, "test", views, segment):
+    for meta, query, why in _queries(root, split, views, segment):
         if query is None:
             skipped[why] += 1
             continue
@@ -103,7 +103,7 @@ def accuracy(root: Path, index_path, views: int, segment: bool) -> dict:
         hits.append(p.garment_class == meta["class"])
         true_classes.append(meta["class"])
     if not truths:
-        raise SystemExit(f"{root}: no test-split samples with renders")
+        raise SystemExit(f"{root}: no {split}-split samples with renders")
     m_ret = evaluate_patterns(preds, truths)
     m_maj = evaluate_patterns(majors, truths)
     return {"queries": len(truths), "skipped": dict(skipped), "class_accuracy": float(np.mean(hits)),
@@ -121,6 +121,7 @@ def main(argv=None) -> int:
     ap.add_argument("--views", type=int, default=1)
     ap.add_argument("--segment", action="store_true", help="masks from dwnb.segment instead of the true ones")
     ap.add_argument("--no-time", action="store_true")
+    ap.add_argument("--split", default="test", help="held-out split to query (test or val; the index holds train)")
     args = ap.parse_args(argv)
     if not args.no_time:
         t = time_pipeline()
@@ -133,7 +134,8 @@ def main(argv=None) -> int:
             print(f"  drape: {d['vertices']} vertices, {d['frames']} steps, {d['newton_iterations']} Newton iterations, "
                   f"intersecting pairs {d['intersecting_pairs']}, min distance {d['min_distance'] * 1000:.2f} mm")
     if args.dataset:
-        a = accuracy(args.dataset, args.index, args.views, args.segment)
+        a = accuracy(args.dataset, args.index, args.views, args.segment, args.split)
+        a["split"] = args.split
         print(json.dumps(a, indent=1, default=str))
     return 0
 

@@ -21,6 +21,8 @@ def register(sub) -> None:
                    help="run on a local Ray cluster ('auto') or an existing one (its address)")
     g.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     g.add_argument("--retries", type=int, default=2)
+    g.add_argument("--retry-failed", action="store_true",
+                   help="also redo samples an earlier run recorded as failed (skipped by default)")
     g.add_argument("--worker", default="pattern", choices=("pattern", "draped"),
                    help="what each sample holds: pattern (design, drawing, flat mesh) or draped (also the drape "
                         "on a random body, its canonical view and --views rendered views; minutes per sample)")
@@ -45,8 +47,9 @@ def run_generate(args: argparse.Namespace) -> int:
 
     report = generate(args.out, classes=classes, n=args.n, views=args.views, seed=args.seed, workers=args.workers,
                       pool=args.ray, retries=args.retries, worker=args.worker,
-                      settings={"max_edge": args.max_edge, "image_size": args.image_size}, progress=progress)
-    print(f"{args.out}: made {report.made}, skipped {report.skipped} already done, failed {len(report.failed)}, "
+                      settings={"max_edge": args.max_edge, "image_size": args.image_size}, progress=progress,
+                      retry_failed=args.retry_failed)
+    print(f"{args.out}: made {report.made}, skipped {report.skipped} (done or failed before), failed {len(report.failed)}, "
           f"retries {report.retried}, {report.seconds:.1f} s")
     for sid, err in report.failed.items():
         print(f"  failed {sid}: {err}", file=sys.stderr)

@@ -241,7 +241,7 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
         "views": views,
         "drape": {"tpose": rep.to_dict(), "posed": prep.to_dict(), "max_edge_cm": max_edge,
                   "repose_error": repose_error},
-        "seconds": {k: round(v, 3) for k, v in times.items()},
+        "stage_seconds": {k: round(v, 3) for k, v in times.items()},
     })
     return meta
 

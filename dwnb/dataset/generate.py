@@ -79,7 +79,7 @@ def _manifest(root: Path, classes, n, views, seed, worker, settings) -> None:
 
 def generate(out, classes="all", n: int = 1, views: int = 1, seed: int = 0, workers: int | None = None,
              pool: str | None = None, retries: int = 2, worker: str = "pattern", settings: dict | None = None,
-             progress: Callable[[int, int, str], None] | None = None) -> GenerateReport:
+             progress: Callable[[int, int, str], None] | None = None, retry_failed: bool = False) -> GenerateReport:
     """Make ``n`` designs of each class in ``out`` (see the module doc)."""
     root = Path(out)
     classes = list(TEMPLATE_CLASSES) if classes in ("all", ["all"]) else list(classes)
@@ -98,6 +98,12 @@ def generate(out, classes="all", n: int = 1, views: int = 1, seed: int = 0, work
     # design by design across the classes, so that a run stopped early covers every class
     specs = [SampleSpec(c, k, seed, views, settings) for k in range(n) for c in classes]
     todo = [s for s in specs if not (sample_dir(root, s) / "DONE").is_file()]
+    if not retry_failed and (root / "failures.jsonl").is_file():
+        # samples that failed every retry in an earlier run fail the same way again
+        # (generation is deterministic): skip them unless asked to retry
+        failed_before = {json.loads(line)["sample_id"] for line in (root / "failures.jsonl").read_text().splitlines()
+                         if line.strip()}
+        todo = [s for s in todo if s.sample_id not in failed_before]
     skipped = len(specs) - len(todo)
     start = time.perf_counter()
     runner = _run_ray if pool else _run_local

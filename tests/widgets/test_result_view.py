@@ -19,7 +19,9 @@ def run():
 
 @pytest.fixture(scope="module")
 def draped():
-    skirt = dwnb.load_pattern(dwnb.__path__[0] + "/data/patterns/neuraltailor/skirts/skirt_2_panels.json")
+    from pathlib import Path
+
+    skirt = dwnb.load_pattern(Path(dwnb.__file__).parent / "data/patterns/neuraltailor/skirts/skirt_2_panels.json")
     return dwnb.drape(skirt, pose=None, config=dwnb.DrapeConfig(max_edge=12.0, max_settle_steps=2,
                                                                  settle_speed=0.5))
 

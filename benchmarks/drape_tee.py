@@ -1,0 +1,83 @@
+"""Drape benchmark (issue 6): the NeuralTailor T-shirt on the default body, placed,
+pre-passed, sewn and moved from the T-pose to walking.
+
+    python benchmarks/drape_tee.py [--max-edge 2.5] [--pose walking]
+
+Prints wall time, frames, Newton iterations per frame, the solver's time per phase
+(assembly, linear solve, broad phase, CCD), minimum distance and intersections (the
+drape's exact test, and ipctk's when installed).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--max-edge", type=float, default=2.5)
+    ap.add_argument("--pose", default="walking")
+    ap.add_argument("--settle-steps", type=int, default=10)
+    args = ap.parse_args(argv)
+
+    import dwnb
+    from dwnb import cloth
+
+    pattern = dwnb.load_pattern(ROOT / "dwnb/data/patterns/neuraltailor/basic_tee/tee.json")
+    garment = dwnb.mesh_pattern(pattern, max_edge=args.max_edge)
+    phases = {"assembly": 0.0, "solve": 0.0, "broad phase": 0.0, "ccd": 0.0, "total": 0.0}
+    iterations = []
+    original = cloth.ClothSolver.step
+
+    def timed_step(self, *a, **k):
+        f = original(self, *a, **k)
+        phases["assembly"] += f.time_assembly
+        phases["solve"] += f.time_solve
+        phases["broad phase"] += f.time_broad_phase
+        phases["ccd"] += f.time_ccd
+        phases["total"] += f.time_total
+        iterations.append(f.newton_iterations)
+        return f
+
+    cloth.ClothSolver.step = timed_step
+    t0 = time.perf_counter()
+    try:
+        result = dwnb.drape(garment, pose=args.pose,
+                            config=dwnb.DrapeConfig(max_edge=args.max_edge, max_settle_steps=args.settle_steps))
+    finally:
+        cloth.ClothSolver.step = original
+    wall = time.perf_counter() - t0
+    r = result.report
+    total_it = max(sum(iterations), 1)
+    print(f"tee at {args.max_edge} cm: {garment.num_vertices} vertices, T-pose -> {args.pose}")
+    print(f"wall {wall:.1f} s; stages {r.stage_seconds}")
+    print(f"frames {r.frames}, Newton iterations {r.newton_iterations} ({r.newton_iterations / max(r.frames, 1):.1f} per frame)")
+    print("time per Newton iteration: " + ", ".join(f"{k} {1000 * v / total_it:.1f} ms" for k, v in phases.items()))
+    print(f"min distance {r.min_distance * 1000:.3f} mm, intersecting pairs {r.intersecting_pairs}, "
+          f"max strain {r.max_strain:.4f}, stitch gap at welding {r.max_stitch_gap * 1000:.2f} mm, on body {r.on_body}")
+    print("notes:", "; ".join(r.notes))
+    try:
+        import ipctk
+
+        from dwnb.topology import weld_map
+
+        pairs = np.concatenate([g.stitch_pairs + o for g, o in zip(result.garments, result.offsets)])
+        F = weld_map(len(result.vertices), pairs)[result.faces]
+        BV, BF = result.body.skin
+        V = np.concatenate([result.vertices, BV])
+        faces = np.concatenate([F, BF + len(result.vertices)])
+        mesh = ipctk.CollisionMesh(V, ipctk.edges(faces), faces)
+        print("ipctk.has_intersections:", ipctk.has_intersections(mesh, V))
+    except ImportError:
+        print("ipctk not installed: the independent check was skipped")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
