@@ -22,20 +22,30 @@ def test_bad_input_is_rejected_before_simulating():
         drape(broken)
 
 
+def _ipctk_intersects(result) -> bool:
+    """ipctk's own test on the sewn garment (stitched vertices welded) and the body."""
+    import ipctk
+
+    from dwnb.topology import weld_map
+
+    pairs = np.concatenate([g.stitch_pairs + o for g, o in zip(result.garments, result.offsets)])
+    faces = weld_map(len(result.vertices), pairs)[result.faces]
+    V = np.vstack([result.vertices, result.body.skin[0]])
+    F = np.vstack([faces, result.body.skin[1] + len(result.vertices)])
+    return ipctk.has_intersections(ipctk.CollisionMesh(V, ipctk.edges(F), F), V)
+
+
 @pytest.mark.slow
-def test_skirt_drapes_into_a_new_pose_without_intersections():
-    ipctk = pytest.importorskip("ipctk")
-    result = drape(load_pattern(SKIRT), pose="a_pose", config=DrapeConfig(max_edge=12.0, max_settle_steps=5))
+@pytest.mark.parametrize("pose, max_edge", [("a_pose", 12.0), ("walking", 8.0)])
+def test_skirt_drapes_into_a_new_pose_without_intersections(pose, max_edge):
+    pytest.importorskip("ipctk")
+    result = drape(load_pattern(SKIRT), pose=pose, config=DrapeConfig(max_edge=max_edge, max_settle_steps=5))
     report = result.report
     assert report.intersecting_pairs == 0 and report.on_body
     assert report.max_stitch_gap < 2e-3 and report.max_strain <= 1.0608 + 1e-6
     assert report.min_distance > 0.318e-3  # beyond the cloth thickness
     # independently: ipctk finds no intersection of the cloth with itself or the body
-    V = np.vstack([result.vertices, result.body.skin[0]])
-    F = np.vstack([result.faces, result.body.skin[1] + len(result.vertices)])
-    edges = ipctk.edges(F)
-    mesh = ipctk.CollisionMesh(V, edges, F)
-    assert not ipctk.has_intersections(mesh, V)
+    assert not _ipctk_intersects(result)
 
 
 def test_cli_rejects_bad_input(tmp_path, capsys):

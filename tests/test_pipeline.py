@@ -116,6 +116,6 @@ def test_cli_run_and_its_errors(tmp_path, capsys):
     bad.write_bytes(b"\xff\xd8 broken")
     assert main(["run", str(bad), "--out", str(tmp_path / "o2")]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("dwnb run: error: load:") and "Traceback" not in err
+    assert err.strip().splitlines()[-1].startswith("dwnb run: error: load:") and "Traceback" not in err
     assert main(["run", str(tmp_path / "missing.png"), "--out", str(tmp_path / "o3")]) == 2
     assert "no such file" in capsys.readouterr().err

@@ -64,6 +64,7 @@ class MeshView(widgets.VBox):
     lines       LineData drawn on top (seams, bones), or None
     width, height  canvas size in pixels
     line_label  the checkbox that shows or hides the lines
+    focus       names of the meshes the camera frames (None: all)
 
     ``set_content(meshes, lines, reframe)`` replaces what is drawn; ``frame()``
     puts the camera back in front of it. ``renderer``, ``camera``, ``controls``
@@ -71,7 +72,9 @@ class MeshView(widgets.VBox):
     """
 
     def __init__(self, meshes: Sequence[MeshData] = (), lines: LineData | None = None, width: int = 560,
-                 height: int = 480, background: str = "#f4f4f4", line_label: str = "lines"):
+                 height: int = 480, background: str = "#f4f4f4", line_label: str = "lines",
+                 focus: Sequence[str] | None = None):
+        self.focus = None if focus is None else tuple(focus)
         self.camera = three.PerspectiveCamera(fov=FOV, aspect=width / height, near=0.01, far=100.0, up=[0, 1, 0],
                                               children=[three.DirectionalLight(color="#ffffff", intensity=0.55,
                                                                                position=[0.5, 1.0, 0.2])])
@@ -121,15 +124,26 @@ class MeshView(widgets.VBox):
         if reframe:
             self.frame()
 
+    #: names of the meshes the camera frames (None: all of them); a DrapeView frames the
+    #: garment, with the body around it partly out of view
+    focus: tuple | None = None
+
     def frame(self) -> None:
-        """Camera in front of the content (+z), slightly above and to the right, all of it in view."""
-        centre, radius = bounding_sphere(self.meshes, self.lines)
-        eye, distance = frame_sphere(centre, radius, FOV, self.camera.aspect)
+        """Camera in front of the content (+z), slightly above and to the right, all of it
+        (or the meshes named in ``focus``) in view."""
+        meshes = [m for m in self.meshes if self.focus is None or m.name in self.focus] or self.meshes
+        centre, radius = bounding_sphere(meshes, self.lines if self.focus is None else None)
+        # The content is moved so that what is framed sits at the origin, the orbit
+        # target: the browser's OrbitControls can start from its default target (0, 0, 0)
+        # before the one set here arrives, which pointed the first view at the floor.
+        self._content.position = tuple(float(-x) for x in centre)
+        origin = np.zeros(3)
+        eye, distance = frame_sphere(origin, radius, FOV, self.camera.aspect)
         self.camera.near = max(distance / 100, 1e-4)
         self.camera.far = distance * 10
         self.camera.position = tuple(float(x) for x in eye)
-        self.camera.quaternion = tuple(float(x) for x in look_at_quaternion(eye, centre))
-        self.controls.target = tuple(float(x) for x in centre)
+        self.camera.quaternion = tuple(float(x) for x in look_at_quaternion(eye, origin))
+        self.controls.target = (0.0, 0.0, 0.0)
 
     def _toggle_lines(self, change) -> None:
         if self._line_object is not None:

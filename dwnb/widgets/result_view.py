@@ -72,8 +72,9 @@ class DrapeView(widgets.VBox):
     def __init__(self, result: DrapeResult, body: bool = True, **options):
         if not isinstance(result, DrapeResult):
             raise TypeError(f"result: expected a DrapeResult, got {type(result).__name__}")
-        meshes = drape_meshes(result) + ([body_mesh(result.body)] if body else [])
-        self.view = MeshView(meshes, **options)
+        garments = drape_meshes(result)
+        meshes = garments + ([body_mesh(result.body)] if body else [])
+        self.view = MeshView(meshes, focus=[m.name for m in garments], **options)
         self.report = widgets.HTML(report_html(result.report.to_dict()))
         self.report.add_class("dwnb-drape-report")
         super().__init__([self.view, self.report])
