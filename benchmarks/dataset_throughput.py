@@ -33,7 +33,8 @@ def main(argv=None) -> int:
 
     root = args.dataset
     manifest = json.loads((root / "manifest.json").read_text())
-    max_edge = float(manifest.get("settings", {}).get("max_edge", 2.0))
+    runs = manifest.get("runs") or [manifest]
+    max_edge = float(runs[-1].get("settings", {}).get("max_edge", 2.0))
     rows = finished_samples(root)
     metas = [json.loads((root / r["path"] / "meta.json").read_text()) for r in rows]
     metas = [m for m in metas if "stage_seconds" in m]

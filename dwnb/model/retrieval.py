@@ -297,7 +297,9 @@ def build_index(dataset_dir, split: str = "train", progress=None, max_views: int
         raise ValueError(f"{root}: no finished '{split}' samples with renders (made by the 'draped' worker)")
     manifest = json.loads((root / "manifest.json").read_text()) if (root / "manifest.json").is_file() else {}
     info = {"dataset": str(root.name), "split": split, "samples": len(ids), "weights": WEIGHTS,
-            "generator": manifest.get("generator"), "seed": manifest.get("seed"),
+            "generator": f"{manifest.get('generator')} {manifest.get('generator_version')}",
+            "seeds": sorted({r.get("seed") for r in manifest.get("runs", [])} - {None}),
+            "runs": [{k: r.get(k) for k in ("seed", "n", "views", "worker", "settings")} for r in manifest.get("runs", [])],
             "built": time.strftime("%Y-%m-%d"), "backbone": "EfficientNet-Lite0 (ImageNet), frozen"}
     return RetrievalIndex(tuple(ids), tuple(classes), tuple(patterns), np.array(heights), np.array(girths),
                           np.stack(c_rgb).astype(np.float32), np.stack(c_mask).astype(np.float32), np.stack(c_sk),

@@ -122,6 +122,8 @@ def test_readme_screenshot(page, tmp_path):
     """The README's picture of the view, taken from this page (written to docs/images
     only with DWNB_UPDATE_SCREENSHOTS=1, so a test run leaves the checkout as it was)."""
     page.select_tab("3D")
+    page.stage().locator("button:visible", has_text="reset view").first.click()  # the front view
+    page.page.wait_for_timeout(1500)
     target = SCREENSHOT if os.environ.get("DWNB_UPDATE_SCREENSHOTS") == "1" else tmp_path / SCREENSHOT.name
     page.stage().screenshot(path=str(target))
     pixels = png_pixels(Path(target).read_bytes())
