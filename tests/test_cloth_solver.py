@@ -112,6 +112,22 @@ def test_moving_obstacle_lifts_the_cloth_without_crossing():
     assert not has_intersections(solver.positions, F, (solver.obstacle_positions, Q))
 
 
+def test_cloth_resting_on_a_moving_obstacle_is_carried_along():
+    # the cloth falls onto the plane and rests there at about the thickness; a fast lift
+    # would let CCD move the plane almost nowhere, the carried stage moves cloth and plane
+    V, F, uv = square_cloth(6, 0.2, height=0.002)
+    P, Q, _ = square_cloth(3, 0.4)
+    solver = ClothSolver(V, F, rest_uv=uv, obstacles=(P, Q), settings=SolverSettings(dt=0.02))
+    for _ in range(6):
+        solver.step()
+    assert solver.min_distance() < THICKNESS + 1e-3       # resting on it
+    st = solver.step(obstacle_vertices=P + [0, 0.03, 0])  # 3 cm in one 20 ms step
+    assert st.carried_stages >= 1
+    assert st.min_distance > THICKNESS
+    assert solver.positions[:, 1].min() > 0.03 + THICKNESS
+    assert not has_intersections(solver.positions, F, (solver.obstacle_positions, Q))
+
+
 def test_progress_can_cancel():
     V, F, uv = square_cloth(4, 0.1)
     result = simulate(V, F, 10, rest_uv=uv, progress=lambda i, st: i < 2)
