@@ -9,7 +9,6 @@ from dwnb.dataset import dataset_stats, generate, read_index, split_of
 from dwnb.dataset.generate import finished_samples
 from dwnb.dataset.layout import SampleSpec, sample_dir
 from dwnb.dataset.torch_dataset import PatternDataset
-from dwnb.dataset import workers as worker_module
 from dwnb.templates import TEMPLATE_CLASSES
 
 FAST = {"max_edge": 6.0}
@@ -62,12 +61,13 @@ def test_splits_are_by_design_and_roughly_7_2_1():
     assert split_of("tee", 7, 0) == split_of("tee", 7, 0)
 
 
-def test_failures_are_retried_then_recorded(tmp_path, monkeypatch):
-    def always_fails(spec, folder):
-        raise RuntimeError("simulated solver blow-up")
+def always_fails(spec, folder):
+    """A worker that fails (imported by name in the spawned worker processes)."""
+    raise RuntimeError("simulated solver blow-up")
 
-    monkeypatch.setitem(worker_module.WORKERS, "broken", always_fails)
-    report = generate(tmp_path, classes=["tee"], n=1, workers=1, worker="broken", retries=2)
+
+def test_failures_are_retried_then_recorded(tmp_path):
+    report = generate(tmp_path, classes=["tee"], n=1, workers=1, worker="test_dataset:always_fails", retries=2)
     assert report.made == 0 and report.retried == 2
     assert "simulated solver blow-up" in report.failed["tee_0000_000000"]
     stats = dataset_stats(tmp_path)

@@ -42,6 +42,19 @@ class GenerateReport:
     by_class: Counter = field(default_factory=Counter)
 
 
+def resolve_worker(worker: str):
+    """A worker by name (WORKERS) or as 'module:function' (any importable function
+    taking (SampleSpec, folder) and returning the sample's metadata)."""
+    if worker in WORKERS:
+        return WORKERS[worker]
+    if ":" in worker:
+        import importlib
+
+        module, _, name = worker.partition(":")
+        return getattr(importlib.import_module(module), name)
+    raise ValueError(f"worker: must be one of {sorted(WORKERS)} or 'module:function', got {worker!r}")
+
+
 def run_spec(spec: dict, root: str, worker: str) -> dict:
     """Make one sample (in a worker process). Returns its index row or {'error': ...}."""
     spec_obj = SampleSpec(**spec)
@@ -50,7 +63,7 @@ def run_spec(spec: dict, root: str, worker: str) -> dict:
     (folder / "DONE").unlink(missing_ok=True)
     start = time.perf_counter()
     try:
-        meta = WORKERS[worker](spec_obj, folder)
+        meta = resolve_worker(worker)(spec_obj, folder)
     except Exception as exc:  # a sample failing must not stop the others
         return {"sample_id": spec_obj.sample_id, "error": f"{type(exc).__name__}: {exc}",
                 "trace": traceback.format_exc(limit=5)}
@@ -86,8 +99,8 @@ def generate(out, classes="all", n: int = 1, views: int = 1, seed: int = 0, work
     unknown = [c for c in classes if c not in TEMPLATE_CLASSES]
     if unknown:
         raise ValueError(f"classes: unknown {unknown} (classes: {', '.join(TEMPLATE_CLASSES)})")
-    if worker not in WORKERS:
-        raise ValueError(f"worker: must be one of {sorted(WORKERS)}, got {worker!r}")
+    if worker not in WORKERS and ":" not in worker:
+        raise ValueError(f"worker: must be one of {sorted(WORKERS)} or 'module:function', got {worker!r}")
     if n < 1 or views < 1 or retries < 0:
         raise ValueError(f"n, views must be >= 1 and retries >= 0 (got n={n}, views={views}, retries={retries})")
     workers = max(1, workers or os.cpu_count() or 1)
@@ -167,7 +180,11 @@ def _result(get, handle, spec) -> dict:
 
 
 def _run_local(todo, root, worker, workers, retries, pool, progress):
-    with ProcessPoolExecutor(max_workers=workers) as ex:
+    # spawn, not fork: the parent may hold TBB, OpenBLAS and torch threads, and a child
+    # forked while one of them holds a lock waits on it forever (seen in the test suite)
+    import multiprocessing
+
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as ex:
         def next_done(pending):
             fut = next(iter(wait(pending, return_when=FIRST_COMPLETED)[0]))
             return fut, _result(lambda f: f.result(), fut, pending[fut])
