@@ -22,8 +22,8 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
-from typing import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -164,7 +164,7 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
     returning False cancels (DrapeError). Raises ValueError/TypeError for bad
     input and DrapeError when a stage cannot finish.
     """
-    from ..body import interpolate_poses, make_body, named_pose
+    from ..body import make_body, named_pose
 
     start = time.perf_counter()
     seconds: dict[str, float] = {}

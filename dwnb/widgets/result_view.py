@@ -9,7 +9,6 @@ are the 3D views on their own.
 from __future__ import annotations
 
 import html
-import json
 
 import ipywidgets as widgets
 import numpy as np
