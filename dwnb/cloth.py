@@ -217,20 +217,12 @@ def square_cloth(resolution: int, size: float = 1.0, height: float = 0.0, center
     return V, np.array(faces, dtype=np.int64), uv
 
 
-def first_intersection(vertices, faces, obstacles=None, self_intersections: bool = True) -> tuple[int, int]:
+def first_intersection(vertices, faces, obstacles=None, self_intersections: bool = True,
+                       seams=None) -> tuple[int, int]:
     """(cloth face, other face) of one intersecting pair, or (-1, -1); other faces from
-    #F on are obstacle faces (in the order of ``obstacles``, offsets added)."""
-    V = _points(vertices, "vertices")
-    F = _indices(faces, "faces", 3)
-    OV, OF = _merge_obstacles(obstacles)
-    a, b = _c.find_intersection(V, F, OV, OF, self_intersections)
-    return int(a), int(b)
-
-
-def has_intersections(vertices, faces, obstacles=None, self_intersections: bool = True, seams=None) -> bool:
-    """Exact test (CGAL predicates): does the cloth cross itself (faces sharing a vertex excepted) or an obstacle?
-    seams: optional #S by 2 vertex pairs to be sewn; faces touching the two sides of a
-    seam count as adjacent (as the solver treats them), without moving any vertex."""
+    #F on are obstacle faces (in the order of ``obstacles``, offsets added). seams:
+    optional #S by 2 vertex pairs to be sewn; faces touching the two sides of a seam
+    count as adjacent (as the solver treats them), without moving any vertex."""
     V = _points(vertices, "vertices")
     F = _indices(faces, "faces", 3)
     OV, OF = _merge_obstacles(obstacles)
@@ -239,12 +231,17 @@ def has_intersections(vertices, faces, obstacles=None, self_intersections: bool 
         from .topology import weld_map
 
         rep = np.ascontiguousarray(weld_map(len(V), _indices(seams, "seams", 2)), dtype=np.int64)
-    return _c.find_intersection(V, F, OV, OF, self_intersections, rep)[1] >= 0
+    a, b = _c.find_intersection(V, F, OV, OF, self_intersections, rep)
+    return int(a), int(b)
+
+
+def has_intersections(vertices, faces, obstacles=None, self_intersections: bool = True, seams=None) -> bool:
+    """Exact test (CGAL predicates): does the cloth cross itself (faces sharing a vertex
+    excepted) or an obstacle? ``seams`` as for first_intersection."""
+    return first_intersection(vertices, faces, obstacles, self_intersections, seams)[1] >= 0
 
 
 _MEMBRANE_MODELS = {"stvk": 0, "tension_field": 1}
-
-
 def _material(m: ClothMaterial):
     core = _c.ClothMaterial()
     for f in fields(m):

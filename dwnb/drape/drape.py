@@ -31,7 +31,7 @@ from ..cloth import ClothMaterial, ClothSolver, SolverSettings, has_intersection
 from ..garment import Garment, mesh_pattern
 from ..pattern import Pattern
 from ..topology import weld_map
-from .placement import design_pose, placement_offset
+from .placement import CM, design_pose, garment_kind, placement_offset
 from .prepass import free_faces, push_out_of_body, separate_panels
 from .waist import shrink_rest_shape, waist_triangles
 
@@ -457,7 +457,7 @@ def repose(result: DrapeResult, pose, config: DrapeConfig = DrapeConfig(),
                                        seconds, notes, sewn.expand)
     X = sewn.expand(x_end)
     EV, EF = end_body.skin
-    kinds = [placement_offset(g.pattern, g.vertices, result.design_body)[1] for g in result.garments]
+    kinds = [garment_kind(g.pattern, float(g.vertices[:, 1].max()) / CM) for g in result.garments]
     report = DrapeReport(
         wall_time=time.perf_counter() - start, frames=stats["steps"], newton_iterations=stats["iterations"],
         min_distance=float(stats["min_dist"]), intersecting_pairs=int(_intersects(X, result.faces, pairs, EV, EF)),

@@ -239,8 +239,7 @@ def build_index(dataset_dir, split: str = "train", progress=None, max_views: int
     """An index over the finished samples of ``split`` in a dataset made by the ``draped`` worker."""
     from PIL import Image
 
-    from ..body import Shape, measure
-    from ..camera import Camera
+    from ..body import Shape, make_body, measure, named_pose
     from ..dataset.generate import finished_samples
 
     root = Path(dataset_dir)
@@ -259,10 +258,8 @@ def build_index(dataset_dir, split: str = "train", progress=None, max_views: int
         m = measure(shape)
         canon = np.asarray(Image.open(folder / meta["canonical"]["image"]).convert("RGB"))
         cmask = np.asarray(Image.open(folder / meta["canonical"]["mask"])) == 255
-        from ..body import make_body, named_pose
-
         t_body = make_body(shape, named_pose("t_pose"))
-        cam = _camera(Camera, meta["canonical"]["camera"])
+        cam = _camera(meta["canonical"]["camera"])
         a, b = emb.pair(canon, cmask)
         c_rgb.append(a)
         c_mask.append(b)
@@ -275,7 +272,7 @@ def build_index(dataset_dir, split: str = "train", progress=None, max_views: int
             a, b = emb.pair(img, vmask)
             vr.append(a)
             vm.append(b)
-            vs.append(skeleton_features(vmask, landmarks_from_body(posed, _camera(Camera, view["camera"]))))
+            vs.append(skeleton_features(vmask, landmarks_from_body(posed, _camera(view["camera"]))))
             ok.append(True)
         while len(vr) < max_views:
             vr.append(np.zeros_like(c_rgb[-1]))
@@ -307,7 +304,9 @@ def build_index(dataset_dir, split: str = "train", progress=None, max_views: int
                           np.array(v_ok, bool), info)
 
 
-def _camera(Camera, d):
+def _camera(d):
+    from ..camera import Camera
+
     return Camera(np.array(d["K"]), np.array(d["R"]), np.array(d["t"]), int(d["width"]), int(d["height"]))
 
 
