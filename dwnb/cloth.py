@@ -27,6 +27,7 @@ __all__ = [
     "StepFigures",
     "SimulationResult",
     "ClothSolver",
+    "skin_carry",
     "simulate",
     "rest_positions_from_uv",
     "rest_positions_from_vertices",
@@ -345,12 +346,16 @@ class ClothSolver:
         do = None if dx_obstacles is None else _points(dx_obstacles, "dx_obstacles")
         return self._core.collision_free_step(dx, do)
 
-    def step(self, obstacle_vertices=None, fixed_positions=None) -> StepFigures:
+    def step(self, obstacle_vertices=None, fixed_positions=None, carry=None) -> StepFigures:
         """One time step; obstacle_vertices (#O, 3) and fixed_positions (#fixed, 3) are where the kinematic
-        vertices are at its end (None: where they are now)."""
+        vertices are at its end (None: where they are now). carry (#V, 3), optional: a motion of the
+        cloth over the step that goes with the obstacles' (see ``skin_carry``); a kinematic stage that
+        CCD cuts short tries it alongside its own motion, so cloth riding on a moving body moves with it
+        instead of being pushed a barrier's width at a time."""
         ov = None if obstacle_vertices is None else _points(obstacle_vertices, "obstacle_vertices")
         fp = None if fixed_positions is None else _points(fixed_positions, "fixed_positions")
-        return StepFigures._from_core(self._core.step(ov, fp))
+        cv = None if carry is None else _points(carry, "carry")
+        return StepFigures._from_core(self._core.step(ov, fp, cv))
 
     def simulate(self, num_steps: int, obstacle_frames=None, fixed_frames=None,
                  progress: Optional[Callable[[int, StepFigures], Optional[bool]]] = None) -> SimulationResult:
@@ -384,3 +389,34 @@ def simulate(vertices, faces, num_steps: int, *, rest_positions=None, rest_uv=No
     solver = ClothSolver(vertices, faces, rest_positions, rest_uv=rest_uv, velocities=velocities, fixed=fixed,
                          springs=springs, obstacles=obstacles, material=material, settings=settings)
     return solver.simulate(num_steps, obstacle_frames, fixed_frames, progress)
+
+
+def skin_carry(cloth_vertices, obstacle_vertices, obstacle_faces, obstacle_target, near: float = 0.01,
+               far: float = 0.04) -> np.ndarray:
+    """A motion of the cloth (#V, 3) that goes with an obstacle moving from
+    ``obstacle_vertices`` to ``obstacle_target`` (same faces): each cloth vertex takes the
+    motion of its closest point on the obstacle, in full within ``near`` (m) of it, fading
+    linearly to none at ``far``, unless that would bring it closer to the moved obstacle
+    than it is now (a vertex caught between two parts closing on it). This is the garment skinned to the body by proximity: a
+    hint for ``ClothSolver.step(carry=...)``, which checks it with CCD like any motion."""
+    from .proximity import closest_points
+
+    x = _points(cloth_vertices, "cloth_vertices")
+    V0 = _points(obstacle_vertices, "obstacle_vertices")
+    V1 = _points(obstacle_target, "obstacle_target")
+    if V0.shape != V1.shape:
+        raise ValueError(f"obstacle_target: expected shape {V0.shape}, got {V1.shape}")
+    F = np.asarray(obstacle_faces, dtype=np.int64)
+    if not far > near >= 0:
+        raise ValueError(f"skin_carry: need far > near >= 0, got near={near}, far={far}")
+    cp = closest_points(V0, F, x)
+    corners = F[cp.face_ids]
+    motion = np.einsum("nk,nkj->nj", cp.barycentrics, (V1 - V0)[corners])
+    w = np.clip((far - cp.distances) / (far - near), 0.0, 1.0)
+    motion *= w[:, None]
+    # Where riding along would bring a vertex closer to the moved obstacle than it is now
+    # (cloth under an arm carried towards the torso: a pinch), it is not carried; the
+    # solver's contacts move it instead.
+    after = closest_points(V1, F, x + motion).distances
+    motion[after < 0.9 * cp.distances] = 0.0
+    return motion

@@ -305,14 +305,16 @@ void define_solver(nb::module_ &m) {
            nb::arg("fixed"), nb::arg("springs"), nb::arg("obstacle_vertices"), nb::arg("obstacle_faces"),
            nb::arg("material"), nb::arg("settings"))
       .def("step",
-           [](ClothSolver &s, std::optional<Flat> obstacle_vertices, std::optional<Flat> fixed_positions) {
+           [](ClothSolver &s, std::optional<Flat> obstacle_vertices, std::optional<Flat> fixed_positions,
+              std::optional<Flat> carry) {
              const double *o = optional_rows(obstacle_vertices, 3 * s.num_obstacle_vertices(), "obstacle_vertices", "#O by 3");
              const double *f = optional_rows(fixed_positions, 3 * (s.dof_map().size() - s.num_obstacle_vertices() - s.num_dofs() / 3),
                                              "fixed_positions", "#fixed by 3");
+             const double *c = optional_rows(carry, 3 * s.num_vertices(), "carry", "#V by 3");
              nb::gil_scoped_release release;
-             return s.step(o, f);
+             return s.step(o, f, c);
            },
-           nb::arg("obstacle_vertices").none(), nb::arg("fixed_positions").none())
+           nb::arg("obstacle_vertices").none(), nb::arg("fixed_positions").none(), nb::arg("carry").none() = nb::none())
       .def("simulate",
            [](ClothSolver &s, int num_steps, std::optional<Flat> obstacle_frames, std::optional<Flat> fixed_frames,
               std::optional<nb::callable> callback) {

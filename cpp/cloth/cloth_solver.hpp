@@ -112,7 +112,11 @@ class ClothSolver {
 
   // Advances one time step. obstacle_t1 (#O by 3) and fixed_t1 (#fixed by 3) are
   // the kinematic positions at the end of the step; nullptr keeps them still.
-  StepStats step(const double *obstacle_t1, const double *fixed_t1);
+  // carry (optional, 3 * num_vertices): a motion of the free cloth vertices over the
+  // whole step that goes with the kinematic vertices' (for example the skin motion the
+  // cloth would follow riding on a moving body). A kinematic stage that CCD cuts short
+  // tries it (scaled to the part of the motion still to do) alongside its own.
+  StepStats step(const double *obstacle_t1, const double *fixed_t1, const double *carry = nullptr);
   // num_steps steps; obstacle_frames (#steps by #O by 3) and fixed_frames (#steps by
   // #fixed by 3) may be null. Cloth positions after each step go to frames_out.
   // Returns the per-step figures; stops early when the callback returns false.

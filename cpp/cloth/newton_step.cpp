@@ -1,6 +1,7 @@
 // One time step: the start-state checks, barrier stiffness, lagged friction, the
 // kinematic stages and projected Newton with a CCD-bounded backtracking line search.
 
+#include <cstdio>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -225,7 +226,7 @@ void ClothSolver::newton(StepStats &st, double deadline) {
   st.symbolic_analyses += linear_solver_->analyses() - analyses0;
 }
 
-StepStats ClothSolver::step(const double *obstacle_t1, const double *fixed_t1) {
+StepStats ClothSolver::step(const double *obstacle_t1, const double *fixed_t1, const double *carry) {
   StepStats st;
   active_stats_ = &st;
   struct Reset {
@@ -248,6 +249,10 @@ StepStats ClothSolver::step(const double *obstacle_t1, const double *fixed_t1) {
         target[3 * fixed_[k] + j] = fixed_t1[3 * k + j];
       }
   }
+  if (carry) {
+    for (std::size_t i = 0; i < 3 * n_; ++i)
+      if (!std::isfinite(carry[i])) throw std::invalid_argument("carry: row " + std::to_string(i / 3) + " is not finite");
+  }
   if (settings_.check_intersections) check_start_state(false);
   Xt_ = X_;
   xhat_.resize(3 * n_);
@@ -257,10 +262,13 @@ StepStats ClothSolver::step(const double *obstacle_t1, const double *fixed_t1) {
   // Kinematic stages: move the scripted vertices as far as CCD allows, let Newton
   // push the cloth out of the way, and repeat until they reach their targets.
   std::vector<double> D(X_.size(), 0.0);
+  std::string fractions;  // of the remaining motion each stage made, for the error below
+  double remaining = 1;    // fraction of the step's kinematic motion still to do
   for (int stage = 0;; ++stage) {
     if (stage >= settings_.max_kinematic_stages) {
       throw std::runtime_error("cloth step: obstacles or fixed vertices could not reach their targets in " +
-                               std::to_string(stage) + " CCD-safe stages (max_kinematic_stages)");
+                               std::to_string(stage) + " CCD-safe stages (max_kinematic_stages; fraction of the "
+                               "remaining motion made by each stage:" + fractions + ")");
     }
     bool any = false;
     for (std::size_t i = 0; i < X_.size(); ++i) {
@@ -269,34 +277,63 @@ StepStats ClothSolver::step(const double *obstacle_t1, const double *fixed_t1) {
     }
     double alpha = 1;
     if (any) {
-      alpha = std::min(1.0, ccd_step_bound(X_, D));
+      // Scripted vertices may also over-stretch the cloth past the strain limit: a
+      // candidate motion's stage is shortened until the potential is finite again.
+      std::vector<double> trial(X_.size());
+      bool over_stretched = false;
+      auto feasible = [&](const std::vector<double> &M, double a) {
+        for (int k = 0; k <= 40; ++k, a *= 0.5) {
+          for (std::size_t i = 0; i < X_.size(); ++i) trial[i] = X_[i] + a * M[i];
+          if (std::isfinite(evaluate(trial, Order::Value, false, true, nullptr, nullptr, nullptr, nullptr))) return a;
+        }
+        over_stretched = true;
+        return 0.0;
+      };
+      const double ccd_alpha = std::min(1.0, ccd_step_bound(X_, D));
+      alpha = ccd_alpha > 0 ? feasible(D, ccd_alpha) : 0.0;
+      auto consider = [&](std::vector<double> &M) {
+        double a = std::min(1.0, ccd_step_bound(X_, M));
+        if (!(a > alpha)) return;
+        a = feasible(M, a);
+        if (a > alpha) {
+          D.swap(M);
+          alpha = a;
+          ++st.carried_stages;
+        }
+      };
       if (alpha < 1) {
         // Cloth resting on a moving obstacle (pressed to the thickness by gravity or
         // seams) blocks it: try carrying the cloth in contact along with the obstacle
         // part it touches, which the CCD bound of the combined motion then checks.
-        std::vector<double> C = carried_motion(D);
-        const double carried_alpha = std::min(1.0, ccd_step_bound(X_, C));
-        if (carried_alpha > alpha) {
-          D.swap(C);
-          alpha = carried_alpha;
-          ++st.carried_stages;
+        const std::vector<double> plain = D;
+        std::vector<double> C = carried_motion(plain);
+        consider(C);
+        if (carry && alpha < 1) {
+          // the caller's carry, for the part of the motion still to do
+          std::vector<double> H = plain;
+          for (std::size_t v = 0; v < n_; ++v) {
+            if (dof_[v] < 0) continue;
+            for (int j = 0; j < 3; ++j) H[3 * v + j] = remaining * carry[3 * v + j];
+          }
+          consider(H);
         }
       }
-      if (!(alpha > 0)) throw std::runtime_error("cloth step: a kinematic vertex is at the thickness and cannot move");
-      // Scripted vertices may also over-stretch the cloth past the strain limit:
-      // shorten the stage until the potential is finite again.
-      std::vector<double> trial(X_.size());
-      for (int k = 0;; ++k) {
-        for (std::size_t i = 0; i < X_.size(); ++i) trial[i] = X_[i] + alpha * D[i];
-        if (std::isfinite(evaluate(trial, Order::Value, false, true, nullptr, nullptr, nullptr, nullptr))) break;
-        if (k == 40) throw std::runtime_error("cloth step: kinematic vertices exceed the strain limit however little they move");
-        alpha *= 0.5;
+      if (!(alpha > 0)) {
+        if (ccd_alpha > 0 && over_stretched)
+          throw std::runtime_error("cloth step: kinematic vertices exceed the strain limit however little they move");
+        throw std::runtime_error("cloth step: a kinematic vertex is at the thickness and cannot move");
+      }
+      {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, " %.3g", alpha);
+        fractions += buf;
       }
       for (std::size_t i = 0; i < X_.size(); ++i) {
         const bool kinematic = dof_[i / 3] < 0;
         X_[i] = alpha >= 1 && kinematic && D[i] != 0 ? target[i] : X_[i] + alpha * D[i];
       }
     }
+    remaining *= 1 - alpha;
     ++st.kinematic_stages;
     newton(st, deadline);
     if (alpha >= 1) break;

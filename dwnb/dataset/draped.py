@@ -46,6 +46,9 @@ def random_shape(rng: np.random.Generator):
                  weight=rng.uniform(0.25, 0.75), height=rng.uniform(0.2, 0.8), proportions=rng.uniform(0.3, 0.7))
 
 
+# one size up at a time when a design cannot be sewn on the sampled body (see draped_worker)
+SIZE_UPS = (1.0, 1.08, 1.16)
+
 _KIND = {"tee": "upper", "tee_sleeveless": "upper", "jacket": "upper", "jacket_hood": "upper",
          "pants_straight_sides": "lower", "wb_pants_straight": "lower", "skirt_2_panels": "lower",
          "skirt_4_panels": "lower", "skirt_8_panels": "lower", "dress_sleeveless": "full",
@@ -104,7 +107,8 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     from ..body import make_body, named_pose
     from ..canonical import CANONICAL_BACKGROUND, canonical_camera
     from ..cloth import SolverSettings
-    from ..drape import DrapeConfig, DrapeError, drape, repose
+    from ..drape import DrapeConfig, DrapeError, drape, fit_waistbands, repose
+    from ..model.retrieval import scale_pattern
     from ..garment import mesh_pattern
     from ..pattern import Pattern
     from ..render import RenderMesh, render
@@ -123,23 +127,8 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     # keep matching) by the sampled body's girth over the default body's, so that it fits
     # this body as it fits that one. The scaled pattern is the sample's pattern.
     kind = _KIND[spec.garment_class]
-    scale = _fit_scale(shape, kind)
-    pattern = Pattern.load(folder / "pattern.json")
-    if abs(scale - 1) > 1e-9:
-        from ..model.retrieval import scale_pattern
-
-        pattern = scale_pattern(pattern, scale)
-        pattern.name = spec.sample_id
-        pattern.save(folder / "pattern.json")
-        from ..pattern.export_svg import save_svg
-
-        save_svg(pattern, folder / "pattern.svg")
-    garment = mesh_pattern(pattern, max_edge=max_edge)
-    if abs(scale - 1) > 1e-9:  # the flat mesh of the pattern as saved
-        import json as _json
-
-        garment.export(folder / "garment_flat.obj")
-        (folder / "garment_flat.stitches.json").write_text(_json.dumps(garment.stitches_json()) + "\n")
+    base_scale = _fit_scale(shape, kind)
+    base = Pattern.load(folder / "pattern.json")
     # Dataset drapes: seams a few mm open are accepted (they do not show at these image
     # sizes; meta.json keeps the gap), stitch springs 5 N/mm.
     config = DrapeConfig(max_edge=max_edge, max_settle_steps=int(s.get("max_settle_steps", 20)),
@@ -153,10 +142,33 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     t_body = make_body(shape, named_pose("t_pose"))
     times = {}
     t0 = time.perf_counter()
-    try:
-        draped = drape(garment, body=t_body, pose=None, config=config)
-    except DrapeError as exc:
-        raise RuntimeError(f"drape in T-pose: {exc}") from None
+    # Sizing, as a tailor would: the design scaled by girth (above), its waistbands
+    # lengthened to close around this body's waist (fit_waistbands), and where it still
+    # cannot be sewn on (a part tighter than the strain limit allows: thighs, crotch), one
+    # size up at a time (SIZE_UPS), up to the last. The pattern that sewed is the sample's.
+    attempts = []
+    for up in SIZE_UPS:
+        scale = base_scale * up
+        pattern = scale_pattern(base, scale) if abs(scale - 1) > 1e-9 else base.copy()
+        pattern.name = spec.sample_id
+        pattern, band_factor = fit_waistbands(pattern, t_body)
+        garment = mesh_pattern(pattern, max_edge=max_edge)
+        try:
+            draped = drape(garment, body=t_body, pose=None, config=config)
+            break
+        except DrapeError as exc:
+            attempts.append(f"size x{up:g}: {exc}")
+            if up == SIZE_UPS[-1]:
+                raise RuntimeError("drape in T-pose: " + "; ".join(attempts)) from None
+    if abs(scale - 1) > 1e-9 or band_factor != 1.0:
+        import json as _json
+
+        from ..pattern.export_svg import save_svg
+
+        pattern.save(folder / "pattern.json")
+        save_svg(pattern, folder / "pattern.svg")
+        garment.export(folder / "garment_flat.obj")  # the flat mesh of the pattern as saved
+        (folder / "garment_flat.stitches.json").write_text(_json.dumps(garment.stitches_json()) + "\n")
     times["drape_tpose"] = time.perf_counter() - t0
     rep = draped.report
     if rep.intersecting_pairs or not rep.on_body:
@@ -215,7 +227,8 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     times["render_views"] = time.perf_counter() - t0
 
     files = dict(meta["files"])
-    files["pattern.json"] = "the sampled sewing pattern scaled to the body by pattern_scale, GarmentCode JSON in cm"
+    files["pattern.json"] = ("the sampled sewing pattern sized to the body (pattern_scale, sizing), GarmentCode "
+                             "JSON in cm")
     files.update({
         "body.json": "anny shape (phenotypes) and the views' pose",
         "garment_tpose.obj": "the garment sewn and draped on the body in the T-pose (metres, y up, atlas UVs)",
@@ -234,6 +247,8 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
         "files": files,
         "body": {"shape": shape.to_dict(), "pose": pose_name, "height_m": round(t_body.height, 4)},
         "pattern_scale": round(scale, 5),
+        "sizing": {"girth_scale": round(base_scale, 5), "size_up": up, "waistband_factor": round(band_factor, 5),
+                   "failed_sizes": attempts},
         "look": {"garment": look["description"], "body": body_desc},
         "canonical": {"image": "canonical.png", "mask": "canonical_mask.png",
                       "camera": _camera_dict(canonical_camera(t_body, size=size)),

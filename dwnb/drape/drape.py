@@ -27,7 +27,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..cloth import ClothMaterial, ClothSolver, SolverSettings, has_intersections
+from ..cloth import ClothMaterial, ClothSolver, SolverSettings, has_intersections, skin_carry
 from ..garment import Garment, mesh_pattern
 from ..pattern import Pattern
 from ..topology import weld_map
@@ -240,8 +240,12 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
     for li, (g, o) in enumerate(zip(garments, offsets)):
         sl = slice(o, o + g.num_vertices)
         obstacles = [(BV, BF)] + [(X[s], F_local) for s, F_local in done_layers]
-        solver = ClothSolver(X[sl], g.faces, g.rest_positions, springs=g.stitch_pairs, obstacles=obstacles,
-                             material=config.material, settings=config.settings)
+        try:
+            solver = ClothSolver(X[sl], g.faces, g.rest_positions, springs=g.stitch_pairs, obstacles=obstacles,
+                                 material=config.material, settings=config.settings)
+        except ValueError as exc:
+            raise DrapeError(f"sewing {g.pattern.name!r}: the pre-passed garment cannot start the barrier solve "
+                             f"({exc}): parts of it were pushed onto each other") from None
         history = []
         for step in range(config.max_sew_steps):
             figures = solver.step()
@@ -287,8 +291,18 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
 
     # 5. move the body, then settle (all layers together, self-collision on), on the welded garment
     sewn = _Welded(X, F, weld)
-    solver = ClothSolver(sewn.vertices, sewn.faces, rest, springs=sewn.springs(pairs), obstacles=[(BV, BF)],
-                         material=config.material, settings=config.settings)
+    try:
+        solver = ClothSolver(sewn.vertices, sewn.faces, rest, springs=sewn.springs(pairs), obstacles=[(BV, BF)],
+                             material=config.material, settings=config.settings)
+    except ValueError as exc:
+        # Welding joins the layers' seams into shared vertices; where that leaves two parts
+        # of the garment that are not neighbours in the welded mesh closer than the
+        # thickness (a corner where four panels meet), the seams stay on their springs.
+        notes.append(f"welded seams given back to the springs ({exc})")
+        weld = np.arange(len(X))
+        sewn = _Welded(X, F, weld)
+        solver = ClothSolver(sewn.vertices, sewn.faces, rest, springs=sewn.springs(pairs), obstacles=[(BV, BF)],
+                             material=config.material, settings=config.settings)
     end_body, x_end = _move_and_settle(solver, shape, design_body, target_pose, config, record, tick, seconds,
                                        notes, sewn.expand)
 
@@ -381,8 +395,11 @@ def _move_and_settle(solver, shape, start_body, target_pose, config, record, tic
     last = solver.positions
     for k in range(1, n_pose + 1):
         body_k = make_body(shape, interpolate_poses(start_body.pose, target_pose, k / n_pose))
+        # the garment carried along with the skin it lies on, tried where the body's own
+        # motion is cut short by CCD (cloth pressed between the body and its inertia)
+        carry = skin_carry(solver.positions, end_body.skin[0], end_body.skin[1], body_k.skin[0])
         try:
-            figures = solver.step(obstacle_vertices=body_k.skin[0])
+            figures = solver.step(obstacle_vertices=body_k.skin[0], carry=carry)
         except RuntimeError as exc:
             if not config.allow_partial_pose:
                 raise
