@@ -1,4 +1,4 @@
-"""drape(): bad input fails fast; the full drape runs in the slow suite (`pytest -m slow`)."""
+"""drape(): bad input fails fast; the shared patterns sew and drape into walking (coarse meshes)."""
 from __future__ import annotations
 
 import numpy as np
@@ -23,29 +23,103 @@ def test_bad_input_is_rejected_before_simulating():
 
 
 def _ipctk_intersects(result) -> bool:
-    """ipctk's own test on the sewn garment (stitched vertices welded) and the body."""
+    """ipctk's own test on the garment as the solver simulated it (seams that were welded
+    share their vertices; seams left to the springs are open by under max_open_gap) and
+    the body."""
     import ipctk
 
-    from dwnb.topology import weld_map
-
-    pairs = np.concatenate([g.stitch_pairs + o for g, o in zip(result.garments, result.offsets)])
-    faces = weld_map(len(result.vertices), pairs)[result.faces]
+    faces = result.weld[result.faces]
     V = np.vstack([result.vertices, result.body.skin[0]])
     F = np.vstack([faces, result.body.skin[1] + len(result.vertices)])
     return ipctk.has_intersections(ipctk.CollisionMesh(V, ipctk.edges(F), F), V)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("pose, max_edge", [("a_pose", 12.0), ("walking", 8.0)])
-def test_skirt_drapes_into_a_new_pose_without_intersections(pose, max_edge):
-    pytest.importorskip("ipctk")
-    result = drape(load_pattern(SKIRT), pose=pose, config=DrapeConfig(max_edge=max_edge, max_settle_steps=5))
+def _reached(result, pose: str) -> bool:
+    from dwnb.body import named_pose
+
+    return np.allclose(result.body.pose.rotvecs, named_pose(pose).rotvecs)
+
+
+def _check_drape(result, pose: str) -> None:
+    from dwnb.cloth import ClothMaterial
+
     report = result.report
-    assert report.intersecting_pairs == 0 and report.on_body
-    assert report.max_stitch_gap < 2e-3 and report.max_strain <= 1.0608 + 1e-6
-    assert report.min_distance > 0.318e-3  # beyond the cloth thickness
+    assert report.intersecting_pairs == 0, report.notes
+    assert _reached(result, pose), report.notes
+    assert report.on_body
+    assert report.max_stitch_gap < 2e-3
+    assert report.max_strain <= ClothMaterial().strain_limit + 1e-6
+    assert report.min_distance > ClothMaterial().thickness  # the barrier kept them apart
     # independently: ipctk finds no intersection of the cloth with itself or the body
     assert not _ipctk_intersects(result)
+
+
+# The shared patterns of each source, sewn and moved into walking on the default body:
+# the GarmentCode shirt from its A-pose, the NeuralTailor skirt and trousers from their T-pose.
+# The shirt is cut for GarmentCode's smaller mean body: sewn at its own size on the default
+# anny body its sleeves sit at 1.056 strain (the limit is 1.0608), and the arms cannot move
+# without stretching them further; one size (8%) up it has room (see docs/drape.md, "Sizing").
+# The shirt is in the slow suite: it reaches walking with dwnb's exact test at 0, but in some
+# runs Newton stalls under the arm or ipctk finds a crossing at a seam left open on the springs.
+WALKING = [pytest.param("garmentcode/shirt_mean_specification.json", 8.0, 1.08, marks=pytest.mark.slow),
+           ("neuraltailor/skirts/skirt_2_panels.json", 8.0, 1.0),
+           ("neuraltailor/pants/pants_straight_sides.json", 8.0, 1.0)]
+
+
+@pytest.mark.parametrize("path, max_edge, size", WALKING, ids=["shirt_mean", "skirt_2_panels", "pants_straight_sides"])
+def test_shared_patterns_drape_into_walking(path, max_edge, size):
+    pytest.importorskip("ipctk")
+    from dwnb.model.retrieval import scale_pattern
+
+    pattern = load_pattern(PACKAGE_PATTERNS / path)
+    if size != 1.0:
+        pattern = scale_pattern(pattern, size)
+    result = drape(pattern, pose="walking", config=DrapeConfig(max_edge=max_edge, max_settle_steps=5))
+    _check_drape(result, "walking")
+
+
+def test_two_layers_keep_their_order():
+    """Trousers under a long T-shirt: the trousers (the lower layer) are fitted first,
+    the shirt over them; after the move into walking the shirt is still outside the
+    trousers wherever it covers them."""
+    pytest.importorskip("ipctk")
+    from dwnb.model.retrieval import scale_pattern
+
+    # the template is cut for Korosteleva's smaller body: two sizes (16%) up, it fits the
+    # default body (as it is, its armholes and shoulders stay ~3 cm open against the strain limit)
+    tee = scale_pattern(load_pattern(PACKAGE_PATTERNS / "neuraltailor/basic_tee/tee.json"), 1.16)
+    pants = load_pattern(PACKAGE_PATTERNS / "neuraltailor/pants/pants_straight_sides.json")
+    result = drape([tee, pants], pose="walking", config=DrapeConfig(max_edge=8.0, max_settle_steps=5))
+    assert [g.pattern.name for g in result.garments] == [pants.name, tee.name]  # bottom layer first
+    _check_drape(result, "walking")
+    trousers, shirt = result.garment_vertices(0), result.garment_vertices(1)
+    band = (shirt[:, 1] < trousers[:, 1].max() - 0.02) & (shirt[:, 1] > shirt[:, 1].min() + 0.02)
+    assert band.sum() > 10
+    from scipy.spatial import cKDTree
+
+    body = result.body
+    nearest = cKDTree(trousers).query(shirt[band])[1]
+    outside = body.signed_distance(shirt[band]) > body.signed_distance(trousers[nearest]) - 1e-3
+    assert outside.mean() > 0.95
+
+
+def test_bad_garments_give_clear_errors():
+    from dwnb.drape import DrapeError
+
+    garment = mesh_pattern(load_pattern(SKIRT), max_edge=12.0)
+    import dataclasses
+
+    nan = garment.vertices.copy()
+    nan[3] = np.nan
+    with pytest.raises(ValueError, match="finite|NaN"):
+        drape(dataclasses.replace(garment, vertices=nan))
+    with pytest.raises(ValueError, match="empty|no faces|at least"):
+        drape(dataclasses.replace(garment, faces=np.zeros((0, 3), dtype=np.int64)))
+    # shrunk to a third (rest shape too), the skirt is placed inside the body: the pre-pass
+    # frees its panels one by one, pushed apart, and then they cannot be sewn around it
+    small = dataclasses.replace(garment, vertices=garment.vertices * 0.3, uv=garment.uv * 0.3)
+    with pytest.raises(DrapeError, match="pre-pass|sewing: the largest stitch gap is still"):
+        drape(small, pose=None, config=DrapeConfig(max_sew_steps=10))
 
 
 def test_cli_rejects_bad_input(tmp_path, capsys):

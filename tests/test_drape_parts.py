@@ -161,3 +161,18 @@ def test_shrink_respects_the_strain_limit():
     out = shrink_rest_shape(rest, ids, 0.9, stretched, f, strain_limit=1.0608)
     after = largest_stretch(stretched, f, out)
     assert after.max() <= 0.99 * 1.0608 + 1e-9 and after.min() > base.min()
+
+
+def test_skin_carry_follows_the_nearest_skin():
+    from dwnb.cloth import skin_carry
+
+    V0 = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    F = np.array([[0, 1, 2], [0, 2, 3]])
+    V1 = V0 + [0.1, 0, 0]
+    x = np.array([[0.5, 0.5, 0.005], [0.5, 0.5, 0.025], [0.5, 0.5, 0.1]])
+    c = skin_carry(x, V0, F, V1, near=0.01, far=0.04)
+    assert np.allclose(c[0], [0.1, 0, 0]) and np.allclose(c[1], [0.05, 0, 0]) and np.allclose(c[2], 0)
+    with pytest.raises(ValueError, match="far > near"):
+        skin_carry(x, V0, F, V1, near=0.05, far=0.01)
+    with pytest.raises(ValueError, match="obstacle_target"):
+        skin_carry(x, V0, F, V1[:3])

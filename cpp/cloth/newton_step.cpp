@@ -264,6 +264,7 @@ StepStats ClothSolver::step(const double *obstacle_t1, const double *fixed_t1, c
   std::vector<double> D(X_.size(), 0.0);
   std::string fractions;  // of the remaining motion each stage made, for the error below
   double remaining = 1;    // fraction of the step's kinematic motion still to do
+  int blocked_stages = 0;  // stages in a row that could not move the kinematic vertices at all
   for (int stage = 0;; ++stage) {
     if (stage >= settings_.max_kinematic_stages) {
       throw std::runtime_error("cloth step: obstacles or fixed vertices could not reach their targets in " +
@@ -319,9 +320,16 @@ StepStats ClothSolver::step(const double *obstacle_t1, const double *fixed_t1, c
         }
       }
       if (!(alpha > 0)) {
-        if (ccd_alpha > 0 && over_stretched)
-          throw std::runtime_error("cloth step: kinematic vertices exceed the strain limit however little they move");
-        throw std::runtime_error("cloth step: a kinematic vertex is at the thickness and cannot move");
+        // No motion at all this stage: let Newton push the cloth off the obstacle (the
+        // barrier's gradient is steep at the thickness) and try again, a few times.
+        if (++blocked_stages >= 3) {
+          if (ccd_alpha > 0 && over_stretched)
+            throw std::runtime_error("cloth step: kinematic vertices exceed the strain limit however little they move");
+          throw std::runtime_error("cloth step: a kinematic vertex is at the thickness and cannot move");
+        }
+        alpha = 0;
+      } else {
+        blocked_stages = 0;
       }
       {
         char buf[32];

@@ -138,9 +138,9 @@ _LIBRARY: dict[str, dict] = {
     "arms_down": _symmetric(left_shoulder=_rot(("z", -72), ("y", -4)), left_elbow=_rot(("y", -8)),
                             left_hip=_rot(("z", 3))),
     "walking": {
-        **_arms_down(-68),
-        "left_shoulder": _rot(("z", -68), ("y", -20)),
-        "right_shoulder": _mirror(_rot(("z", -66), ("y", 16))),
+        **_arms_down(-60),
+        "left_shoulder": _rot(("z", -60), ("y", -20)),
+        "right_shoulder": _mirror(_rot(("z", -58), ("y", 16))),
         "left_elbow": _rot(("y", -20)),
         "right_elbow": _mirror(_rot(("y", -12))),
         "left_hip": _rot(("x", 16), ("z", 5)),
