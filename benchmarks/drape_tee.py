@@ -1,7 +1,7 @@
 """Drape benchmark (issue 6): the NeuralTailor T-shirt on the default body, placed,
 pre-passed, sewn and moved from the T-pose to walking.
 
-    python benchmarks/drape_tee.py [--max-edge 2.5] [--pose walking]
+    python benchmarks/drape_tee.py [--max-edge 1.8] [--pose walking] [--size 1.16]
 
 Prints wall time, frames, Newton iterations per frame, the solver's time per phase
 (assembly, linear solve, broad phase, CCD), minimum distance and intersections (the
@@ -21,7 +21,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--max-edge", type=float, default=2.5)
+    ap.add_argument("--max-edge", type=float, default=2.0)  # 5,317 vertices (x1.16)
+    # the template is cut for a smaller body than dwnb's default: two sizes up it fits
+    # (docs/drape.md, "Sizing")
+    ap.add_argument("--size", type=float, default=1.16)
     ap.add_argument("--pose", default="walking")
     ap.add_argument("--settle-steps", type=int, default=10)
     args = ap.parse_args(argv)
@@ -29,10 +32,15 @@ def main(argv=None) -> int:
     import dwnb
     from dwnb import cloth
 
+    from dwnb.model.retrieval import scale_pattern
+
     pattern = dwnb.load_pattern(ROOT / "dwnb/data/patterns/neuraltailor/basic_tee/tee.json")
+    if args.size != 1.0:
+        pattern = scale_pattern(pattern, args.size)
     garment = dwnb.mesh_pattern(pattern, max_edge=args.max_edge)
     phases = {"assembly": 0.0, "solve": 0.0, "broad phase": 0.0, "ccd": 0.0, "total": 0.0}
     iterations = []
+    counts = {"kinematic stages": 0, "carried stages": 0, "symbolic analyses": 0, "projected iterations": 0}
     original = cloth.ClothSolver.step
 
     def timed_step(self, *a, **k):
@@ -43,6 +51,10 @@ def main(argv=None) -> int:
         phases["ccd"] += f.time_ccd
         phases["total"] += f.time_total
         iterations.append(f.newton_iterations)
+        counts["kinematic stages"] += f.kinematic_stages
+        counts["carried stages"] += f.carried_stages
+        counts["symbolic analyses"] += f.symbolic_analyses
+        counts["projected iterations"] += f.projected_iterations
         return f
 
     cloth.ClothSolver.step = timed_step
@@ -55,9 +67,10 @@ def main(argv=None) -> int:
     wall = time.perf_counter() - t0
     r = result.report
     total_it = max(sum(iterations), 1)
-    print(f"tee at {args.max_edge} cm: {garment.num_vertices} vertices, T-pose -> {args.pose}")
+    print(f"tee x{args.size:g} at {args.max_edge} cm: {garment.num_vertices} vertices, T-pose -> {args.pose}")
     print(f"wall {wall:.1f} s; stages {r.stage_seconds}")
     print(f"frames {r.frames}, Newton iterations {r.newton_iterations} ({r.newton_iterations / max(r.frames, 1):.1f} per frame)")
+    print("over all steps: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
     print("time per Newton iteration: " + ", ".join(f"{k} {1000 * v / total_it:.1f} ms" for k, v in phases.items()))
     print(f"min distance {r.min_distance * 1000:.3f} mm, intersecting pairs {r.intersecting_pairs}, "
           f"max strain {r.max_strain:.4f}, stitch gap at welding {r.max_stitch_gap * 1000:.2f} mm, on body {r.on_body}")

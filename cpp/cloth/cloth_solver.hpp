@@ -172,6 +172,7 @@ class ClothSolver {
   double sweep(const std::vector<double> &X, const std::vector<double> *P, std::vector<ContactStencil> *contacts);
   void compute_kappa();
   std::vector<double> carried_motion(const std::vector<double> &D);
+  StepStats step_once(const double *obstacle_t1, const double *fixed_t1, const double *carry);
   void build_friction();
   void newton(StepStats &stats, double deadline);
   double max_strain() const;

@@ -60,20 +60,80 @@ NewtonLinearSolver::NewtonLinearSolver(LinearSolverKind kind, bool reuse_symboli
 
 NewtonLinearSolver::~NewtonLinearSolver() = default;
 
+namespace {
+
+// H's values laid into the analysed pattern (outer, inner; CSC, sorted rows), with zeros
+// where H has no entry. False when H has an entry the pattern lacks.
+bool embed(const Eigen::SparseMatrix<double> &H, const std::vector<int> &outer, const std::vector<int> &inner,
+           std::vector<double> &values) {
+  values.assign(inner.size(), 0.0);
+  const int n = static_cast<int>(H.cols());
+  const int *ho = H.outerIndexPtr(), *hi = H.innerIndexPtr();
+  const double *hv = H.valuePtr();
+  for (int j = 0; j < n; ++j) {
+    int p = outer[j];
+    const int pe = outer[j + 1];
+    for (int k = ho[j]; k < ho[j + 1]; ++k) {
+      while (p < pe && inner[p] < hi[k]) ++p;
+      if (p == pe || inner[p] != hi[k]) return false;
+      values[p] = hv[k];
+    }
+  }
+  return true;
+}
+
+// The union of the analysed pattern and H's.
+void pattern_union(const Eigen::SparseMatrix<double> &H, std::vector<int> &outer, std::vector<int> &inner) {
+  const int n = static_cast<int>(H.cols());
+  const int *ho = H.outerIndexPtr(), *hi = H.innerIndexPtr();
+  std::vector<int> o(n + 1, 0), in;
+  in.reserve(inner.size() + H.nonZeros());
+  for (int j = 0; j < n; ++j) {
+    int a = outer[j], b = ho[j];
+    const int ae = outer[j + 1], be = ho[j + 1];
+    while (a < ae || b < be) {
+      if (b == be || (a < ae && inner[a] < hi[b])) in.push_back(inner[a++]);
+      else if (a == ae || hi[b] < inner[a]) in.push_back(hi[b++]);
+      else { in.push_back(inner[a++]); ++b; }
+    }
+    o[j + 1] = static_cast<int>(in.size());
+  }
+  outer.swap(o);
+  inner.swap(in);
+}
+
+}  // namespace
+
 bool NewtonLinearSolver::solve(const Eigen::SparseMatrix<double> &H, const VecX &rhs, VecX &x) {
+  // The symbolic analysis is kept while H's pattern fits in the analysed one: contacts
+  // come and go between Newton iterations, and H's values are laid into the analysed
+  // pattern with zeros for the missing ones. A new entry grows the pattern to the union
+  // (analysed again), or restarts from H's own when the union has twice H's entries.
   const int n = static_cast<int>(H.cols()), nnz = static_cast<int>(H.nonZeros());
-  const bool same = reuse_ && analyses_ > 0 && static_cast<int>(outer_.size()) == n + 1 &&
-                    static_cast<int>(inner_.size()) == nnz &&
-                    std::equal(outer_.begin(), outer_.end(), H.outerIndexPtr()) &&
-                    std::equal(inner_.begin(), inner_.end(), H.innerIndexPtr());
-  auto run = [&](auto &solver) {
-    if (!same) {
-      solver.analyzePattern(H);
-      ++analyses_;
+  bool analyse = !(reuse_ && analyses_ > 0 && static_cast<int>(outer_.size()) == n + 1);
+  std::vector<double> values;
+  if (!analyse && !embed(H, outer_, inner_, values)) {
+    pattern_union(H, outer_, inner_);
+    if (static_cast<int>(inner_.size()) > 2 * nnz) {
       outer_.assign(H.outerIndexPtr(), H.outerIndexPtr() + n + 1);
       inner_.assign(H.innerIndexPtr(), H.innerIndexPtr() + nnz);
     }
-    solver.factorize(H);
+    embed(H, outer_, inner_, values);
+    analyse = true;
+  } else if (analyse) {
+    outer_.assign(H.outerIndexPtr(), H.outerIndexPtr() + n + 1);
+    inner_.assign(H.innerIndexPtr(), H.innerIndexPtr() + nnz);
+    values.assign(H.valuePtr(), H.valuePtr() + nnz);
+  }
+  const Eigen::Map<const Eigen::SparseMatrix<double>> A(n, n, static_cast<int>(inner_.size()), outer_.data(),
+                                                        inner_.data(), values.data());
+  const Eigen::SparseMatrix<double> M = A;  // the solvers take a SparseMatrix
+  auto run = [&](auto &solver) {
+    if (analyse) {
+      solver.analyzePattern(M);
+      ++analyses_;
+    }
+    solver.factorize(M);
     ++factorizations_;
     if (solver.info() != Eigen::Success) return false;
     if constexpr (std::is_same_v<std::decay_t<decltype(solver)>, decltype(impl_->ldlt)>) {

@@ -227,6 +227,21 @@ void ClothSolver::newton(StepStats &st, double deadline) {
 }
 
 StepStats ClothSolver::step(const double *obstacle_t1, const double *fixed_t1, const double *carry) {
+  // A step that fails leaves the solver as it was before it (positions of cloth and
+  // obstacles, velocities, barrier stiffness), so that the caller can retry it.
+  const std::vector<double> X0 = X_, V0 = V_;
+  const double kappa0 = kappa_;
+  try {
+    return step_once(obstacle_t1, fixed_t1, carry);
+  } catch (...) {
+    X_ = X0;
+    V_ = V0;
+    kappa_ = kappa0;
+    throw;
+  }
+}
+
+StepStats ClothSolver::step_once(const double *obstacle_t1, const double *fixed_t1, const double *carry) {
   StepStats st;
   active_stats_ = &st;
   struct Reset {

@@ -55,6 +55,11 @@ class DrapeConfig:
                    mean) if that leaves the garment intersection-free and within the
                    strain limit; coarse corners where four panels meet (armpits, crotch)
                    otherwise stay a few mm open against the strain limit
+    max_open_gap   m, the largest gap seams left to the springs (welding blocked) may keep
+    allow_partial_pose  keep the garment where it got when the solver cannot carry it all
+                   the way to the target pose (the notes say how far), instead of an error
+    max_pose_split a pose step the solver cannot take is taken as two half steps, each of
+                   them likewise, down to this many levels (2: quarter steps)
     pose_seconds   s, how long the body takes from the design pose to the target pose
     settle_speed   m/s, the drape is at rest when no vertex moves faster
     max_settle_steps
@@ -70,6 +75,7 @@ class DrapeConfig:
     weld_gap: float = 0.01
     max_open_gap: float = 2e-3
     allow_partial_pose: bool = False
+    max_pose_split: int = 2
     pose_seconds: float = 1.0
     settle_speed: float = 0.01
     max_settle_steps: int = 50
@@ -257,7 +263,7 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
                 break
             if len(history) > 5 and history[-1] < config.weld_gap and history[-1] > 0.98 * min(history[-6:-1]):
                 break  # the springs have stopped closing it: weld below
-        if _weld_layer(solver, g, config):
+        if _weld_layer(solver, g, config, design_body):
             welded_pairs.append(g.stitch_pairs + o)
         else:
             notes.append(f"{g.pattern.name}: seams held by the springs, not welded (welding path blocked; largest "
@@ -305,6 +311,7 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
                              material=config.material, settings=config.settings)
     end_body, x_end = _move_and_settle(solver, shape, design_body, target_pose, config, record, tick, seconds,
                                        notes, sewn.expand)
+    x_end, weld = _final_weld(solver, sewn, pairs, rest, config, end_body, weld, x_end, notes)
 
     X = sewn.expand(x_end)
     EV, EF = end_body.skin
@@ -320,26 +327,68 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
                        np.stack(frames) if config.keep_frames and frames else None, rest, weld)
 
 
-def _weld_layer(solver, g, config) -> bool:
-    """Closes one layer's last seam gaps (all under 2 x sew_gap) by welding: every
-    welded group moves to its mean, if the solver's CCD allows that straight path
-    (nothing passes through the body, another layer or the garment on the way) and
-    no triangle ends beyond the strain limit. Returns False, leaving the seams to
-    the springs, when either check fails."""
+def _weld_layer(solver, g, config, body=None) -> bool:
+    """Closes one layer's last seam gaps (all under max(2 x sew_gap, max_open_gap)) by
+    welding: every welded group moves to its mean, or else (cloth resting at the
+    thickness on the body, where the mean is closer to it) to its member furthest from
+    the body, if the solver's CCD allows that straight path (nothing passes through the
+    body, another layer or the garment on the way) and no triangle ends beyond the
+    strain limit. Returns False, leaving the seams to the springs, when both fail."""
     x = solver.positions
     if _stitch_gap(x, g.stitch_pairs) >= max(2 * config.sew_gap, config.max_open_gap):
         return False
     weld = weld_map(g.num_vertices, g.stitch_pairs)
-    target = _weld_positions(x, weld)
-    dx = target - x
-    if not np.abs(dx).max() > 0:
+    targets = [_weld_positions(x, weld)]
+    if body is not None:
+        targets.append(_weld_outward(x, weld, body.signed_distance(x)))
+    for target in targets:
+        dx = target - x
+        if not np.abs(dx).max() > 0:
+            return True
+        if _max_stretch(target, g.faces, g.rest_positions) >= config.material.strain_limit:
+            continue
+        if solver.collision_free_step(dx) < 1.0:
+            continue
+        solver.set_state(target, np.zeros_like(target))
         return True
-    if _max_stretch(target, g.faces, g.rest_positions) >= config.material.strain_limit:
-        return False
-    if solver.collision_free_step(dx) < 1.0:
-        return False
-    solver.set_state(target, np.zeros_like(target))
-    return True
+    return False
+
+
+def _final_weld(solver, sewn, pairs, rest, config, body, weld, x, notes):
+    """After the move: seams still held by the springs are welded now if they are closed
+    (every gap under max_open_gap) and the straight path to the weld is collision-free
+    and within the strain limit (as ``_weld_layer``). Returns the solver-mesh positions
+    and the weld map (original vertex ids), changed only when it welded. The solver is
+    left as it was: it is not stepped again."""
+    springs = sewn.springs(pairs)
+    if not len(springs) or _stitch_gap(x, springs) >= config.max_open_gap:
+        return x, weld
+    group = weld_map(len(x), springs)
+    for target in (_weld_positions(x, group), _weld_outward(x, group, body.signed_distance(x))):
+        if _max_stretch(target, sewn.faces, rest) >= config.material.strain_limit:
+            continue
+        if solver.collision_free_step(target - x) < 1.0:
+            continue
+        notes.append(f"the seams left to the springs were welded after the move (largest gap "
+                     f"{_stitch_gap(x, springs) * 1000:.2f} mm)")
+        # solver vertex i -> its group's representative, in original vertex ids
+        return target, sewn.keep[group[sewn.index]]
+    return x, weld
+
+
+def _weld_outward(X, weld, sd) -> np.ndarray:
+    """Every vertex of a welded group moved to the group member with the largest signed
+    distance ``sd`` to the body."""
+    X = np.asarray(X, dtype=np.float64)
+    best = np.full(len(X), -np.inf)
+    choice = np.arange(len(X))
+    order = np.argsort(sd)  # ascending: later (further out) members overwrite
+    for v in order:
+        g = weld[v]
+        if sd[v] >= best[g]:
+            best[g] = sd[v]
+            choice[g] = v
+    return X[choice[weld]]
 
 
 def _max_stretch(x, F, rest) -> float:
@@ -391,26 +440,46 @@ def _move_and_settle(solver, shape, start_body, target_pose, config, record, tic
     dt = config.settings.dt
     moves = target_pose is not None and not np.allclose(target_pose.rotvecs, start_body.pose.rotvecs)
     n_pose = max(1, math.ceil(config.pose_seconds / dt)) if moves else 0
-    end_body = start_body
-    last = solver.positions
-    for k in range(1, n_pose + 1):
-        body_k = make_body(shape, interpolate_poses(start_body.pose, target_pose, k / n_pose))
+    state = {"body": start_body, "split": 0}
+
+    def advance(t_from, t_to, depth):
+        """One solver step from the pose at fraction t_from to t_to; a step the solver
+        cannot take (Newton or the kinematic stages give up; the solver is left as it
+        was) is taken as two half steps instead, down to config.max_pose_split levels."""
+        body_to = make_body(shape, interpolate_poses(start_body.pose, target_pose, t_to))
         # the garment carried along with the skin it lies on, tried where the body's own
         # motion is cut short by CCD (cloth pressed between the body and its inertia)
-        carry = skin_carry(solver.positions, end_body.skin[0], end_body.skin[1], body_k.skin[0])
+        body_from = state["body"]
+        carry = skin_carry(solver.positions, body_from.skin[0], body_from.skin[1], body_to.skin[0])
         try:
-            figures = solver.step(obstacle_vertices=body_k.skin[0], carry=carry)
+            figures = solver.step(obstacle_vertices=body_to.skin[0], carry=carry)
+        except RuntimeError:
+            if depth >= config.max_pose_split:
+                raise
+            state["split"] += 1
+            mid = 0.5 * (t_from + t_to)
+            advance(t_from, mid, depth + 1)
+            advance(mid, t_to, depth + 1)
+            return
+        state["body"] = body_to
+        record(figures, expand(solver.positions))
+
+    last = solver.positions
+    for k in range(1, n_pose + 1):
+        try:
+            advance((k - 1) / n_pose, k / n_pose, 0)
         except RuntimeError as exc:
             if not config.allow_partial_pose:
                 raise
             # the state after the last completed step goes with that step's body
             notes.append(f"stopped {k - 1}/{n_pose} of the way to the target pose: {exc}")
             seconds["pose"] = seconds.get("pose", 0.0) + time.perf_counter() - t0
-            return end_body, last
-        end_body = body_k
+            return state["body"], solver.positions
         last = solver.positions
-        record(figures, expand(last))
         tick("pose", k, n_pose)
+    end_body = state["body"]
+    if state["split"]:
+        notes.append(f"{state['split']} pose steps were taken as two half steps")
     seconds["pose"] = seconds.get("pose", 0.0) + time.perf_counter() - t0
     t0 = time.perf_counter()
     settled = False
@@ -472,6 +541,7 @@ def repose(result: DrapeResult, pose, config: DrapeConfig = DrapeConfig(),
                          material=config.material, settings=config.settings)
     end_body, x_end = _move_and_settle(solver, result.body.shape, result.body, target_pose, config, record, tick,
                                        seconds, notes, sewn.expand)
+    x_end, weld = _final_weld(solver, sewn, pairs, result.rest_positions, config, end_body, weld, x_end, notes)
     X = sewn.expand(x_end)
     EV, EF = end_body.skin
     kinds = [garment_kind(g.pattern, float(g.vertices[:, 1].max()) / CM) for g in result.garments]
