@@ -96,12 +96,18 @@ void ClothSolver::newton(StepStats &st, double deadline) {
   // swept segment, which hold the accepted point.
   std::vector<ContactStencil> here, swept;
   collect_contacts(X_, here);
-  int stalled = 0, prev_contacts = -1;
+  int stalled = 0, prev_contacts = -1, ccd_limited_here = 0;
+  double last_alpha = 1, last_pinf_dt = 0;
   double prev_kappa = kappa_;
   for (int it = 0;; ++it) {
     if (it >= settings_.max_newton_iterations) {
+      char why[200];
+      std::snprintf(why, sizeof why,
+                    "; %d of them cut short by CCD, last step fraction %.3g, last |p|_inf / dt %.3g m/s, "
+                    "smallest gap above the thickness %.3g m, kappa %.3g)",
+                    ccd_limited_here, last_alpha, last_pinf_dt, prev_gap, kappa_);
       throw std::runtime_error("cloth step: Newton did not converge in " + std::to_string(it) +
-                               " iterations (max_newton_iterations)");
+                               " iterations (max_newton_iterations" + why);
     }
     if (now_s() > deadline) {
       throw std::runtime_error("cloth step: exceeded max_step_seconds = " + std::to_string(settings_.max_step_seconds) +
@@ -176,7 +182,11 @@ void ClothSolver::newton(StepStats &st, double deadline) {
     // One sweep: the CCD bound and every stencil the line search can meet.
     double alpha = sweep(X_, &P, &swept);
     contact_candidates_ = &swept;
-    if (alpha < 1) ++st.ccd_limited_steps;
+    if (alpha < 1) {
+      ++st.ccd_limited_steps;
+      ++ccd_limited_here;
+    }
+    last_pinf_dt = pinf / dt;
     if (!(alpha > 0)) throw std::runtime_error("cloth step: CCD allows no motion (a pair is at the thickness)");
     const double slope = g.dot(p);
     bool accepted = false;
@@ -199,6 +209,7 @@ void ClothSolver::newton(StepStats &st, double deadline) {
       if (!settings_.strict_convergence && pinf <= v_rel_dt && decrement <= 100 * free_mass_ * v_tol_dt * v_tol_dt) break;
       throw std::runtime_error("cloth step: line search found no decrease (|p|_inf / dt = " + std::to_string(pinf / dt) + " m/s)");
     }
+    last_alpha = alpha;
     X_.swap(trial);
     here.swap(swept);
     // Adaptive stiffness (IPC): a gap that keeps shrinking below eps doubles kappa.

@@ -135,6 +135,8 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
                          settle_speed=float(s.get("settle_speed", 0.05)),
                          pose_seconds=float(s.get("pose_seconds", 0.6)),
                          max_open_gap=float(s.get("max_open_gap", 0.006)),
+                         # a pose step the solver cannot take is retried as two half steps, once
+                         max_pose_split=int(s.get("max_pose_split", 1)),
                          settings=SolverSettings(max_step_seconds=float(s.get("max_step_seconds", 120.0)),
                                                  spring_stiffness=float(s.get("spring_stiffness", 5000.0)),
                                                  # a repose that needs more stages is given up early
