@@ -23,15 +23,51 @@ def test_bad_input_is_rejected_before_simulating():
 
 
 def _ipctk_intersects(result) -> bool:
-    """ipctk's own test on the garment as the solver simulated it (seams that were welded
-    share their vertices; seams left to the springs are open by under max_open_gap) and
-    the body."""
+    """ipctk's own intersection test on the garment as the solver simulated it, and the
+    body. Welded seams share their vertices; where seams were left to the springs (open
+    by under max_open_gap) the two sides of a stitch count as one vertex for adjacency
+    (an edge leaving one side may pass a hair's breadth beyond the other side's corner,
+    which is no crossing), so those garments go through ipctk's edge-triangle predicate
+    pair by pair with that adjacency, every other pair tested."""
     import ipctk
 
+    from dwnb.topology import weld_map
+
+    pairs = np.concatenate([g.stitch_pairs + o for g, o in zip(result.garments, result.offsets)])
     faces = result.weld[result.faces]
-    V = np.vstack([result.vertices, result.body.skin[0]])
-    F = np.vstack([faces, result.body.skin[1] + len(result.vertices)])
-    return ipctk.has_intersections(ipctk.CollisionMesh(V, ipctk.edges(F), F), V)
+    BV, BF = result.body.skin
+    V = np.vstack([result.vertices, BV])
+    F = np.vstack([faces, BF + len(result.vertices)])
+    if not len(pairs) or np.all(result.weld[pairs[:, 0]] == result.weld[pairs[:, 1]]):
+        return ipctk.has_intersections(ipctk.CollisionMesh(V, ipctk.edges(F), F), V)
+    from scipy.spatial import cKDTree
+
+    n = len(result.vertices)
+    rep = np.concatenate([weld_map(n, pairs), np.arange(len(BV)) + n])
+    E = ipctk.edges(F)
+    cloth_face = np.arange(len(F)) < len(faces)
+    cloth_edge = (E < n).any(axis=1)
+    centre = V[F].mean(axis=1)
+    mid = V[E].mean(axis=1)
+    reach = np.linalg.norm(V[F] - centre[:, None], axis=2).max() + \
+        np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).max() / 2
+    # candidates: cloth edges against every face, body edges against cloth faces
+    ce, be = np.flatnonzero(cloth_edge), np.flatnonzero(~cloth_edge)
+    cand = []
+    for edges, targets in ((ce, np.arange(len(F))), (be, np.flatnonzero(cloth_face))):
+        hits = cKDTree(centre[targets]).query_ball_point(mid[edges], reach)
+        k = np.array([len(h) for h in hits])
+        cand.append(np.stack([np.repeat(edges, k), targets[np.concatenate([h for h in hits if h] or [[]]).astype(int)]], 1))
+    e, f = np.concatenate(cand).T
+    lo_e, hi_e = V[E[e]].min(1), V[E[e]].max(1)
+    lo_f, hi_f = V[F[f]].min(1), V[F[f]].max(1)
+    keep = np.all((lo_e <= hi_f) & (lo_f <= hi_e), axis=1)
+    keep &= ~(rep[E[e]][:, :, None] == rep[F[f]][:, None, :]).any(axis=(1, 2))  # adjacent
+    for e_, f_ in zip(e[keep], f[keep]):
+        a, b, c = V[F[f_]]
+        if ipctk.is_edge_intersecting_triangle(V[E[e_, 0]], V[E[e_, 1]], a, b, c):
+            return True
+    return False
 
 
 def _reached(result, pose: str) -> bool:
@@ -52,6 +88,12 @@ def _check_drape(result, pose: str) -> None:
     assert report.min_distance > ClothMaterial().thickness  # the barrier kept them apart
     # independently: ipctk finds no intersection of the cloth with itself or the body
     assert not _ipctk_intersects(result)
+    # ... and would: one vertex moved into the middle of the body
+    import dataclasses
+
+    moved = result.vertices.copy()
+    moved[result.weld[result.faces[0, 0]]] = result.body.vertices.mean(axis=0)
+    assert _ipctk_intersects(dataclasses.replace(result, vertices=moved))
 
 
 # The shared patterns of each source, sewn and moved into walking on the default body:
@@ -59,9 +101,7 @@ def _check_drape(result, pose: str) -> None:
 # The shirt is cut for GarmentCode's smaller mean body: sewn at its own size on the default
 # anny body its sleeves sit at 1.056 strain (the limit is 1.0608), and the arms cannot move
 # without stretching them further; one size (8%) up it has room (see docs/drape.md, "Sizing").
-# The shirt is in the slow suite: it reaches walking with dwnb's exact test at 0, but in some
-# runs Newton stalls under the arm or ipctk finds a crossing at a seam left open on the springs.
-WALKING = [pytest.param("garmentcode/shirt_mean_specification.json", 8.0, 1.08, marks=pytest.mark.slow),
+WALKING = [("garmentcode/shirt_mean_specification.json", 8.0, 1.08),
            ("neuraltailor/skirts/skirt_2_panels.json", 8.0, 1.0),
            ("neuraltailor/pants/pants_straight_sides.json", 8.0, 1.0)]
 

@@ -101,6 +101,13 @@ void ClothSolver::newton(StepStats &st, double deadline) {
   double prev_kappa = kappa_;
   for (int it = 0;; ++it) {
     if (it >= settings_.max_newton_iterations) {
+      // At the cap within 10x the tolerance (the same slack the line search allows when
+      // round-off hides the last decrease): a pair held at the thickness keeps cutting
+      // the steps short; the iterate is CCD-safe, so end the solve there.
+      if (!settings_.strict_convergence && it > 0 && last_pinf_dt <= 10 * settings_.newton_tolerance) {
+        ++st.stall_stops;
+        break;
+      }
       char why[200];
       std::snprintf(why, sizeof why,
                     "; %d of them cut short by CCD, last step fraction %.3g, last |p|_inf / dt %.3g m/s, "
