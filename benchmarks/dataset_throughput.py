@@ -2,12 +2,13 @@
 worker (sample, mesh, drape, re-pose, render), and the CPU-hours 25,000 samples with
 10 views would take.
 
-    python benchmarks/dataset_throughput.py DATASET_DIR [--designs 24]
+    python benchmarks/dataset_throughput.py DATASET_DIR [--designs 24] [--sized]
 
 Sampling and meshing are timed here (``--designs`` designs spread over the classes, at
 the dataset's max edge); drape, re-pose and render times come from the finished
 samples' meta.json (each sample ran in one worker process on one core). Failed samples
-(failures.jsonl) cost time too: their share is reported.
+(failures.jsonl) cost time too: their share is reported. ``--sized``: only the samples
+made by a generator that sizes designs to the body (meta.json has ``sizing``).
 """
 from __future__ import annotations
 
@@ -25,6 +26,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("dataset", type=Path)
     ap.add_argument("--designs", type=int, default=24)
+    ap.add_argument("--sized", action="store_true", help="only samples whose meta.json has 'sizing'")
     args = ap.parse_args(argv)
 
     from dwnb.dataset.generate import finished_samples
@@ -37,7 +39,9 @@ def main(argv=None) -> int:
     max_edge = float(runs[-1].get("settings", {}).get("max_edge", 2.0))
     rows = finished_samples(root)
     metas = [json.loads((root / r["path"] / "meta.json").read_text()) for r in rows]
-    metas = [m for m in metas if "stage_seconds" in m]
+    keep = [("stage_seconds" in m) and (not args.sized or "sizing" in m) for m in metas]
+    rows = [r for r, k in zip(rows, keep) if k]
+    metas = [m for m, k in zip(metas, keep) if k]
     if not metas:
         raise SystemExit(f"{root}: no finished draped samples")
     failures = (root / "failures.jsonl").read_text().splitlines() if (root / "failures.jsonl").is_file() else []
@@ -74,6 +78,13 @@ def main(argv=None) -> int:
     ten = whole - stage["render (canonical + views)"] + np.mean([m["stage_seconds"]["render_canonical"] for m in metas]) \
         + 10 * per_view_render
     print(f"with 10 views: {ten:.1f} CPU-s per sample (target 15); 25,000 samples: {25_000 * ten / 3600:.0f} CPU-hours")
+    sized = [m["sizing"] for m in metas if "sizing" in m]
+    if sized:
+        ups = defaultdict(int)
+        for z in sized:
+            ups[z["size_up"]] += 1
+        print("sizes that sewed: " + ", ".join(f"x{u:g}: {n}" for u, n in sorted(ups.items())) +
+              f"; waistbands lengthened in {sum(1 for z in sized if z['waistband_factor'] != 1.0)}")
     print("per class (s / sample): " + ", ".join(f"{c} {np.mean(v):.0f} (n={len(v)})"
                                                  for c, v in sorted(by_class.items())))
     return 0

@@ -246,6 +246,11 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
     for li, (g, o) in enumerate(zip(garments, offsets)):
         sl = slice(o, o + g.num_vertices)
         obstacles = [(BV, BF)] + [(X[s], F_local) for s, F_local in done_layers]
+        stretch = _max_stretch(X[sl], g.faces, g.rest_positions)
+        if stretch >= config.material.strain_limit:
+            raise DrapeError(f"pre-pass of {g.pattern.name!r}: freeing the garment from the body stretched it to "
+                             f"{stretch:.3f}, beyond the strain limit {config.material.strain_limit:g} (the garment "
+                             "is too small for the body where it is placed)")
         try:
             solver = ClothSolver(X[sl], g.faces, g.rest_positions, springs=g.stitch_pairs, obstacles=obstacles,
                                  material=config.material, settings=config.settings)
