@@ -268,6 +268,12 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
                 break
             if len(history) > 5 and history[-1] < config.weld_gap and history[-1] > 0.98 * min(history[-6:-1]):
                 break  # the springs have stopped closing it: weld below
+            if len(history) > 10 and history[-1] >= config.weld_gap and history[-1] > 0.98 * min(history[-11:-1]):
+                break  # stuck open (less than 2% closer in 10 steps): the error below, without waiting
+        if history and history[-1] >= config.weld_gap:
+            raise DrapeError(f"sewing: the largest stitch gap is still {history[-1] * 1000:.1f} mm after "
+                             f"{len(history)} steps (weld_gap {config.weld_gap * 1000:.1f} mm"
+                             + ("; it had stopped closing)" if len(history) < config.max_sew_steps else ")"))
         if _weld_layer(solver, g, config, design_body):
             welded_pairs.append(g.stitch_pairs + o)
         else:
