@@ -128,6 +128,18 @@ def test_cloth_resting_on_a_moving_obstacle_is_carried_along():
     assert not has_intersections(solver.positions, F, (solver.obstacle_positions, Q))
 
 
+def test_a_failed_step_leaves_the_solver_as_it_was():
+    V, F, uv = square_cloth(11, 0.5, height=0.205)
+    S = sphere()
+    solver = ClothSolver(V, F, rest_uv=uv, obstacles=S, velocities=np.tile([0, -2.0, 0], (len(V), 1)),
+                         settings=SolverSettings(max_newton_iterations=2))
+    x0, v0, o0 = solver.positions, solver.velocities, solver.obstacle_positions
+    with pytest.raises(RuntimeError, match="Newton did not converge"):
+        solver.step(obstacle_vertices=S[0] + [0, 0.01, 0])
+    assert np.array_equal(solver.positions, x0) and np.array_equal(solver.velocities, v0)
+    assert np.array_equal(solver.obstacle_positions, o0)
+
+
 def test_progress_can_cancel():
     V, F, uv = square_cloth(4, 0.1)
     result = simulate(V, F, 10, rest_uv=uv, progress=lambda i, st: i < 2)
