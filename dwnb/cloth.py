@@ -397,8 +397,9 @@ def skin_carry(cloth_vertices, obstacle_vertices, obstacle_faces, obstacle_targe
     ``obstacle_vertices`` to ``obstacle_target`` (same faces): each cloth vertex takes the
     motion of its closest point on the obstacle, in full within ``near`` (m) of it, fading
     linearly to none at ``far``, unless that would bring it closer to the moved obstacle
-    than it is now (a vertex caught between two parts closing on it). This is the garment skinned to the body by proximity: a
-    hint for ``ClothSolver.step(carry=...)``, which checks it with CCD like any motion."""
+    than it is now (a vertex caught between two parts closing on it). This is the
+    garment skinned to the body by proximity: a hint for ``ClothSolver.step(carry=...)``,
+    which checks it with CCD like any motion."""
     from .proximity import closest_points
 
     x = _points(cloth_vertices, "cloth_vertices")

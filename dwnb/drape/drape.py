@@ -281,10 +281,7 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
                          f"gap {_stitch_gap(solver.positions, g.stitch_pairs) * 1000:.2f} mm)")
         X[sl] = solver.positions
         done_layers.append((sl, g.faces))
-    gap = _stitch_gap(X, pairs)
-    if gap >= config.weld_gap:
-        raise DrapeError(f"sewing: the largest stitch gap is still {gap * 1000:.1f} mm after "
-                         f"{config.max_sew_steps} steps (weld_gap {config.weld_gap * 1000:.1f} mm)")
+    gap = _stitch_gap(X, pairs)  # every layer's is under weld_gap (checked as it was sewn)
     if gap >= config.max_open_gap:
         raise DrapeError(f"sewing: the largest stitch gap is {gap * 1000:.1f} mm and welding it is blocked "
                          f"(max_open_gap {config.max_open_gap * 1000:.1f} mm)")
@@ -307,10 +304,13 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
             notes.append(f"{g.pattern.name}: {len(ids)} waist triangles shrunk to {config.waist_factor:g}")
 
     # 5. move the body, then settle (all layers together, self-collision on), on the welded garment
+    def sewn_solver(sewn):
+        return ClothSolver(sewn.vertices, sewn.faces, rest, springs=sewn.springs(pairs), obstacles=[(BV, BF)],
+                           material=config.material, settings=config.settings)
+
     sewn = _Welded(X, F, weld)
     try:
-        solver = ClothSolver(sewn.vertices, sewn.faces, rest, springs=sewn.springs(pairs), obstacles=[(BV, BF)],
-                             material=config.material, settings=config.settings)
+        solver = sewn_solver(sewn)
     except ValueError as exc:
         # Welding joins the layers' seams into shared vertices; where that leaves two parts
         # of the garment that are not neighbours in the welded mesh closer than the
@@ -318,8 +318,7 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
         notes.append(f"welded seams given back to the springs ({exc})")
         weld = np.arange(len(X))
         sewn = _Welded(X, F, weld)
-        solver = ClothSolver(sewn.vertices, sewn.faces, rest, springs=sewn.springs(pairs), obstacles=[(BV, BF)],
-                             material=config.material, settings=config.settings)
+        solver = sewn_solver(sewn)
     end_body, x_end = _move_and_settle(solver, shape, design_body, target_pose, config, record, tick, seconds,
                                        notes, sewn.expand)
     x_end, weld = _final_weld(solver, sewn, pairs, rest, config, end_body, weld, x_end, notes)
@@ -340,65 +339,69 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
 
 def _weld_layer(solver, g, config, body=None) -> bool:
     """Closes one layer's last seam gaps (all under max(2 x sew_gap, max_open_gap)) by
-    welding: every welded group moves to its mean, or else (cloth resting at the
-    thickness on the body, where the mean is closer to it) to its member furthest from
-    the body, if the solver's CCD allows that straight path (nothing passes through the
-    body, another layer or the garment on the way) and no triangle ends beyond the
-    strain limit. Returns False, leaving the seams to the springs, when both fail."""
+    welding (``_weld_target``). Returns False, leaving the seams to the springs, when
+    that is blocked."""
     x = solver.positions
     if _stitch_gap(x, g.stitch_pairs) >= max(2 * config.sew_gap, config.max_open_gap):
         return False
-    weld = weld_map(g.num_vertices, g.stitch_pairs)
-    targets = [_weld_positions(x, weld)]
-    if body is not None:
-        targets.append(_weld_outward(x, weld, body.signed_distance(x)))
-    for target in targets:
-        dx = target - x
-        if not np.abs(dx).max() > 0:
-            return True
-        if _max_stretch(target, g.faces, g.rest_positions) >= config.material.strain_limit:
-            continue
-        if solver.collision_free_step(dx) < 1.0:
-            continue
+    target = _weld_target(solver, x, weld_map(g.num_vertices, g.stitch_pairs), g.faces, g.rest_positions,
+                          config, body)
+    if target is None:
+        return False
+    if np.abs(target - x).max() > 0:
         solver.set_state(target, np.zeros_like(target))
-        return True
-    return False
+    return True
+
+
+def _weld_target(solver, x, group, faces, rest, config, body=None):
+    """Where welding the groups of ``group`` (a weld map) moves the solver's vertices:
+    every group to its mean, or else (cloth resting at the thickness on the body, where
+    the mean is closer to it) to its member furthest from ``body``; the first whose
+    straight path the solver's CCD allows (nothing passes through the body, another
+    layer or the garment on the way) and that leaves no triangle beyond the strain
+    limit. None when both are blocked."""
+    targets = [lambda: _weld_positions(x, group)]
+    if body is not None:
+        targets.append(lambda: _weld_outward(x, group, body.signed_distance(x)))
+    for make in targets:
+        target = make()
+        if not np.abs(target - x).max() > 0:
+            return target
+        if _max_stretch(target, faces, rest) >= config.material.strain_limit:
+            continue
+        if solver.collision_free_step(target - x) < 1.0:
+            continue
+        return target
+    return None
 
 
 def _final_weld(solver, sewn, pairs, rest, config, body, weld, x, notes):
     """After the move: seams still held by the springs are welded now if they are closed
-    (every gap under max_open_gap) and the straight path to the weld is collision-free
-    and within the strain limit (as ``_weld_layer``). Returns the solver-mesh positions
-    and the weld map (original vertex ids), changed only when it welded. The solver is
-    left as it was: it is not stepped again."""
+    (every gap under max_open_gap) and ``_weld_target`` allows it. Returns the
+    solver-mesh positions and the weld map (original vertex ids), changed only when it
+    welded. The solver is left as it was: it is not stepped again."""
     springs = sewn.springs(pairs)
     if not len(springs) or _stitch_gap(x, springs) >= config.max_open_gap:
         return x, weld
     group = weld_map(len(x), springs)
-    for target in (_weld_positions(x, group), _weld_outward(x, group, body.signed_distance(x))):
-        if _max_stretch(target, sewn.faces, rest) >= config.material.strain_limit:
-            continue
-        if solver.collision_free_step(target - x) < 1.0:
-            continue
-        notes.append(f"the seams left to the springs were welded after the move (largest gap "
-                     f"{_stitch_gap(x, springs) * 1000:.2f} mm)")
-        # solver vertex i -> its group's representative, in original vertex ids
-        return target, sewn.keep[group[sewn.index]]
-    return x, weld
+    target = _weld_target(solver, x, group, sewn.faces, rest, config, body)
+    if target is None:
+        return x, weld
+    notes.append(f"the seams left to the springs were welded after the move (largest gap "
+                 f"{_stitch_gap(x, springs) * 1000:.2f} mm)")
+    # solver vertex i -> its group's representative, in original vertex ids
+    return target, sewn.keep[group[sewn.index]]
 
 
 def _weld_outward(X, weld, sd) -> np.ndarray:
     """Every vertex of a welded group moved to the group member with the largest signed
     distance ``sd`` to the body."""
     X = np.asarray(X, dtype=np.float64)
-    best = np.full(len(X), -np.inf)
+    order = np.lexsort((sd, weld))  # by group, then by distance: each group's last is its furthest
+    last = np.ones(len(order), bool)
+    last[:-1] = weld[order][1:] != weld[order][:-1]
     choice = np.arange(len(X))
-    order = np.argsort(sd)  # ascending: later (further out) members overwrite
-    for v in order:
-        g = weld[v]
-        if sd[v] >= best[g]:
-            best[g] = sd[v]
-            choice[g] = v
+    choice[weld[order][last]] = order[last]
     return X[choice[weld]]
 
 

@@ -102,16 +102,21 @@ def body_landmarks(body) -> Landmarks:
     return Landmarks(shoulder_y, waist_y, centre_x)
 
 
+def _vertical_alignment(pattern, kind: str, marks: Landmarks) -> tuple[float, float]:
+    """The body height (m) a garment of ``kind`` is attached at (shoulder line or waist)
+    and the vertical shift (m) that brings its source frame's one there."""
+    frame = SOURCE_FRAMES[design_frame(pattern)]
+    target = marks.shoulder_y if kind == "upper" else marks.waist_y
+    return target, target - (frame.shoulder_y if kind == "upper" else frame.waist_y) * CM
+
+
 def placement_offset(pattern, vertices_m: np.ndarray, body) -> tuple[np.ndarray, str]:
     """The translation (3,) in metres that puts a garment placed by its pattern
     (vertices in metres, in the source frame) on ``body``, and the garment kind."""
     top_cm = float(vertices_m[:, 1].max()) / CM
     kind = garment_kind(pattern, top_cm)
     marks = body_landmarks(body)
-    frame = SOURCE_FRAMES[design_frame(pattern)]
-    target = marks.shoulder_y if kind == "upper" else marks.waist_y
-    source = (frame.shoulder_y if kind == "upper" else frame.waist_y) * CM
-    dy = target - source
+    target, dy = _vertical_alignment(pattern, kind, marks)
     # horizontally: centre on the torso at the garment's attachment height
     V, _ = body.skin
     band = np.abs(V[:, 1] - target + (0.06 if kind == "upper" else -0.02)) < 0.01
@@ -163,10 +168,7 @@ def fit_waistbands(pattern, body, ease: float = 0.04):
         return pattern, 1.0
     corners = np.concatenate([p.to_3d(p.vertices) for p in pattern.panels.values()]) * CM
     kind = garment_kind(pattern, float(corners[:, 1].max()) / CM)
-    marks = body_landmarks(body)
-    frame = SOURCE_FRAMES[design_frame(pattern)]
-    dy = (marks.shoulder_y if kind == "upper" else marks.waist_y) - \
-        (frame.shoulder_y if kind == "upper" else frame.waist_y) * CM
+    _, dy = _vertical_alignment(pattern, kind, body_landmarks(body))
     band_y = np.concatenate([p.to_3d(p.vertices)[:, 1] for p in bands]) * CM + dy
     girth = torso_girth(body, float(band_y.min()), float(band_y.max()))
     length = sum(float(np.ptp(p.vertices[:, 0])) for p in bands) * CM
