@@ -45,7 +45,7 @@ $(VENV)/.deps: pyproject.toml | $(PY)
 # The package itself, editable, with a persistent build folder (incremental C++ builds).
 build: sysdeps $(VENV)/.deps
 	$(PIP) install -q --no-build-isolation --no-deps -e .
-	$(PY) -m dwnb.body.cache
+	$(VENV)/bin/dwnb cache
 
 install: build
 

@@ -22,7 +22,7 @@ import numpy as np
 def top_mask(body, camera) -> np.ndarray:
     """(H, W) bool: the pixels of `body` seen through `camera` that body_colors paints as the top."""
     from dwnb.body.synthetic import _TOP, body_colors
-    from dwnb.render import render
+    from dwnb.core.render import render
 
     top = np.all(np.isclose(body_colors(body), _TOP), axis=1)
     top_face = top[body.faces].sum(1) >= 2
@@ -36,8 +36,8 @@ def main() -> None:
     from dwnb import Camera
     from dwnb.body import Shape, default_model
     from dwnb.body.synthetic import synthetic_photo
-    from dwnb.canonical import OfflineCanonicaliser, canonical_camera, warp_mask
-    from dwnb.segment import mask_iou
+    from dwnb.canonicalise import OfflineCanonicaliser, canonical_camera, warp_mask
+    from dwnb.segment.offline import mask_iou
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", type=int, default=384, help="canonical image side in pixels")
@@ -58,7 +58,7 @@ def main() -> None:
             result = canon(photo)
             seconds.append(time.perf_counter() - start)
             source = top_mask(body, camera)
-            warp = result.info["warp"]
+            warp = result.warp
             warped = warp_mask(source, warp)
             placed = cv2.warpAffine(source.astype(np.uint8), warp.similarity, (args.size, args.size),
                                     flags=cv2.INTER_NEAREST) > 0

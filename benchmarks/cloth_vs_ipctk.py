@@ -18,7 +18,7 @@ import time
 import numpy as np
 import trimesh
 
-from dwnb.cloth import ClothSolver, SolverSettings, has_intersections, square_cloth
+from dwnb.core.cloth import ClothSolver, SolverSettings, has_intersections, square_cloth
 
 try:
     import ipctk

@@ -22,8 +22,8 @@ import time
 import numpy as np
 import trimesh
 
-from dwnb.cloth import ClothSolver, has_intersections, square_cloth
-from dwnb.proximity import signed_distance
+from dwnb.core.cloth import ClothSolver, has_intersections, square_cloth
+from dwnb.core.proximity import signed_distance
 
 try:
     import newton

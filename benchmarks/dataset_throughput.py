@@ -30,8 +30,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from dwnb.dataset.generate import finished_samples
-    from dwnb.garment import mesh_pattern
-    from dwnb.templates import TEMPLATE_CLASSES, load_template, sample_design
+    from dwnb.mesh.garment import mesh_pattern
+    from dwnb.pattern.templates import TEMPLATE_CLASSES, load_template, sample_design
 
     root = args.dataset
     manifest = json.loads((root / "manifest.json").read_text())

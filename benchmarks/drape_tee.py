@@ -32,11 +32,10 @@ def main(argv=None) -> int:
     import dwnb
     from dwnb import cloth
 
-    from dwnb.model.retrieval import scale_pattern
 
     pattern = dwnb.load_pattern(ROOT / "dwnb/data/patterns/neuraltailor/basic_tee/tee.json")
     if args.size != 1.0:
-        pattern = scale_pattern(pattern, args.size)
+        pattern = pattern.scaled(args.size)
     garment = dwnb.mesh_pattern(pattern, max_edge=args.max_edge)
     phases = {"assembly": 0.0, "solve": 0.0, "broad phase": 0.0, "ccd": 0.0, "total": 0.0}
     iterations = []
@@ -78,7 +77,7 @@ def main(argv=None) -> int:
     try:
         import ipctk
 
-        from dwnb.topology import weld_map
+        from dwnb.mesh.topology import weld_map
 
         pairs = np.concatenate([g.stitch_pairs + o for g, o in zip(result.garments, result.offsets)])
         F = weld_map(len(result.vertices), pairs)[result.faces]

@@ -22,7 +22,7 @@ from dwnb import Camera, fit_body
 from dwnb.body import default_model, pose_names
 from dwnb.body.metrics import COCO17, procrustes_error, root_aligned_error
 from dwnb.body.synthetic import synthetic_photo
-from dwnb.pose import COCO_FROM_MEDIAPIPE, estimate_pose
+from dwnb.body.estimate import COCO_FROM_MEDIAPIPE, estimate_pose
 
 VIEWS = [(-35.0, 5.0), (25.0, 12.0)]  # (azimuth, elevation) degrees; 0 = from the front
 

@@ -28,9 +28,9 @@ except ImportError:  # pragma: no cover
     sys.exit("this benchmark needs Shewchuk's Triangle: pip install triangle")
 
 from dwnb import _core
-from dwnb.garment import triangle_angles
+from dwnb.mesh.garment import triangle_angles
 from dwnb.pattern import load_pattern
-from dwnb.sampling import edge_fractions
+from dwnb.mesh.sampling import edge_fractions
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -42,10 +42,10 @@ def time_pipeline(repeats: int = 1) -> dict:
 def _queries(root: Path, split: str, views: int, segment: bool):
     from PIL import Image
 
-    from dwnb.canonical import OfflineCanonicaliser, warp_mask
+    from dwnb.canonicalise import OfflineCanonicaliser, warp_mask
     from dwnb.dataset.generate import finished_samples
-    from dwnb.model.retrieval import Query
-    from dwnb.pose import estimate_pose
+    from dwnb.stages import PredictInput
+    from dwnb.body.estimate import estimate_pose
 
     canon = OfflineCanonicaliser(size=384)
     for row in finished_samples(root):
@@ -63,7 +63,7 @@ def _queries(root: Path, split: str, views: int, segment: bool):
                 yield meta, None, "no person found"
                 continue
             if segment:
-                from dwnb.segment import segment as seg_fn
+                from dwnb.segment.offline import segment as seg_fn
 
                 s = seg_fn(photo, pose)
                 mask = s.upper if s.split else s.garment
@@ -71,16 +71,16 @@ def _queries(root: Path, split: str, views: int, segment: bool):
                 mask = np.asarray(Image.open(folder / view["mask"])) == 255
             c = canon(photo, pose=pose)
             cmask = warp_mask(mask, c)
-            yield meta, Query(canonical=c.image, canonical_mask=cmask,
-                              canonical_landmarks=c.info["target_landmarks"], photo=photo, photo_mask=mask,
+            yield meta, PredictInput(canonical=c.image, canonical_mask=cmask,
+                              canonical_landmarks=c.target_landmarks, photo=photo, photo_mask=mask,
                               photo_landmarks=pose.landmarks), None
 
 
 def accuracy(root: Path, index_path, views: int, segment: bool, split: str = "test") -> dict:
-    from dwnb.model.metrics import evaluate_patterns
-    from dwnb.model.retrieval import RetrievalIndex, RetrievalPredictor
+    from dwnb.predict.metrics import evaluate_patterns
+    from dwnb.predict.retrieval import RetrievalIndex, RetrievalPredictor
     from dwnb.pattern import Pattern
-    from dwnb.pattern.formats import pattern_from_dict
+    from dwnb.pattern import pattern_from_dict
 
     index = RetrievalIndex.load(index_path)
     predictor = RetrievalPredictor(index)

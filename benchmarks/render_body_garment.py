@@ -17,7 +17,7 @@ import numpy as np
 import trimesh
 
 from dwnb import Camera, render
-from dwnb.render import RenderMesh
+from dwnb.core.render import RenderMesh
 from proximity_vs_trimesh import procedural_body, procedural_garment
 
 
@@ -38,7 +38,7 @@ def main() -> None:
             t0 = time.perf_counter()
             result = render(meshes, camera, supersample=supersample)
             times.append(time.perf_counter() - t0)
-        print(f"dwnb.render supersample {supersample}: {min(times) * 1e3:.1f} ms "
+        print(f"dwnb.core.render supersample {supersample}: {min(times) * 1e3:.1f} ms "
               f"(median {np.median(times) * 1e3:.1f} ms), {int(result.mask.sum())} covered pixels")
         if supersample == 1:
             t_ours, ours = min(times), result

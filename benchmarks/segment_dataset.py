@@ -29,10 +29,10 @@ def main(argv=None) -> int:
     import cv2
     from PIL import Image
 
-    from dwnb.canonical import OfflineCanonicaliser, warp_mask
+    from dwnb.canonicalise import OfflineCanonicaliser, warp_mask
     from dwnb.dataset.generate import finished_samples
-    from dwnb.pose import estimate_pose
-    from dwnb.segment import mask_iou, segment
+    from dwnb.body.estimate import estimate_pose
+    from dwnb.segment.offline import mask_iou, segment
 
     root = args.dataset
     rows = [r for r in finished_samples(root) if args.split in (None, r.get("split"))]
@@ -61,7 +61,7 @@ def main(argv=None) -> int:
             seg_iou.append(mask_iou(s.garment, true))
             c = canon(photo, pose=pose)
             warp_iou.append(mask_iou(warp_mask(true, c), canonical_true))
-            placed = cv2.warpAffine(true.astype(np.uint8), c.info["warp"].similarity, (size, size),
+            placed = cv2.warpAffine(true.astype(np.uint8), c.warp.similarity, (size, size),
                                     flags=cv2.INTER_NEAREST) > 0
             plain_iou.append(mask_iou(placed, canonical_true))
     if not n:

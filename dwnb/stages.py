@@ -1,57 +1,155 @@
-"""The typed outputs of the pipeline's stages (frozen dataclasses, never dicts).
+"""The pipeline's contracts: every stage's input and output type, and a Protocol per stage.
 
-Each stage is a plain callable: canonicalise(image) -> CanonicalImage, and so on.
-Later stages (segment, predict, drape, texture) add their result types here as
-they land, so a widget can step through a run's results.
+A photo flows through the stages in this order (docs/architecture.md):
+
+    pose          photo                       -> PoseEstimate     (dwnb.body.estimate)
+    canonicalise  photo, PoseEstimate         -> CanonicalImage   (dwnb.canonicalise)
+    segment       photo, PoseEstimate         -> Segmentation     (dwnb.segment)
+    fit           PoseEstimate                -> BodyFit          (dwnb.body.fit)
+    predict       PredictInput, Body          -> PatternPrediction (dwnb.predict), per garment
+    drape         Pattern, Body               -> DrapeResult      (dwnb.drape), per garment
+    texture       (to come)                   -> GarmentTexture, per garment
+
+Every output is a frozen dataclass (never a dict); ``dwnb.pipeline.PipelineResult``
+keeps them all, one ``GarmentResult`` per garment of the photo. PoseEstimate and
+BodyFit are the body floor's own results, defined there and re-exported here.
+Each stage is any callable that matches its Protocol, so a user can replace one
+(a hosted canonicaliser, a trained segmenter) without touching the others.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Callable, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["CanonicalImage", "Canonicaliser", "PatternPrediction", "Predictor"]
+from dwnb.body.body import Body
+from dwnb.body.estimate import PoseEstimate
+from dwnb.body.fit import BodyFit
+from dwnb.errors import Cancelled, PipelineError
+from dwnb.mesh.garment import Garment
+from dwnb.pattern.pattern import Pattern
+
+if TYPE_CHECKING:
+    from dwnb.canonicalise.warp import CanonicalWarp
+
+__all__ = ["BodyFit", "Cancelled", "CanonicalImage", "Canonicaliser", "DrapeReport", "DrapeResult", "Draper",
+           "Fitter", "GarmentResult", "GarmentTexture", "PatternPrediction", "PipelineError", "PoseEstimate",
+           "PoseEstimator", "PredictInput", "Predictor", "Progress", "Segmentation", "Segmenter"]
+
+# progress(stage, k, total) before each stage (and within long ones); returning False cancels
+Progress = Callable[[str, int, int], object]
 
 
+# --- canonicalise ------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
 class CanonicalImage:
     """The person of the photo re-drawn front-facing in a T-pose on a plain background.
 
-    image    (H, W, 3) uint8 RGB
-    method   which canonicaliser made it ('offline', 'gemini', 'openai', ...)
-    prompt   the instruction sent to a generative model, if one was used
-    info     backend details worth keeping (model name, timings, retries), never secrets
+    image             (S, S, 3) uint8 RGB
+    method            which canonicaliser made it ('offline', 'gemini', 'openai', ...)
+    prompt            the instruction sent to a generative model, if one was used
+    warp              the offline canonicaliser's per-part warp of the photo into this image
+                      (carries the photo's masks over: ``warp.warp_mask(mask)``); None for a
+                      generated image, whose masks are segmented afresh
+    target_landmarks  (33, 2) pixels: where the warp put each pose landmark (None without a warp)
+    info              backend details worth keeping (model name, timings, retries), never secrets
     """
 
     image: np.ndarray
     method: str
     prompt: str | None = None
+    warp: CanonicalWarp | None = None
+    target_landmarks: np.ndarray | None = None
     info: dict = field(default_factory=dict)
 
 
 @runtime_checkable
 class Canonicaliser(Protocol):
-    """Anything that maps a photo (H, W, 3) uint8 to a CanonicalImage."""
+    """Maps a photo (H, W, 3) uint8 and its pose estimate (which a canonicaliser may
+    ignore, or estimate itself when None) to a CanonicalImage."""
 
     name: str
 
-    def __call__(self, image: np.ndarray) -> CanonicalImage: ...
+    def __call__(self, image: np.ndarray, pose: PoseEstimate | None = None) -> CanonicalImage: ...
+
+
+# --- segment -----------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class Segmentation:
+    """Masks of one image, all (H, W) bool.
+
+    person    the whole person;   garment   everything worn (person minus skin, head, feet)
+    upper     the upper garment;  lower     the lower garment (both empty parts of one garment
+              when ``split`` is False, e.g. a dress: then ``upper`` is the whole garment)
+    method    which segmenter made them
+    """
+
+    person: np.ndarray
+    garment: np.ndarray
+    upper: np.ndarray
+    lower: np.ndarray
+    split: bool
+    method: str = "grabcut+skin"
+    info: dict = field(default_factory=dict)
+
+    def garment_masks(self) -> tuple[np.ndarray, ...]:
+        """One (H, W) bool mask per garment to predict, outermost first. Today one: the
+        upper garment when the photo splits into two (the garment the predictor has
+        been trained to read), else the whole garment."""
+        return (self.upper if self.split else self.garment,)
+
+
+@runtime_checkable
+class Segmenter(Protocol):
+    """Maps a photo and its pose estimate to a Segmentation."""
+
+    def __call__(self, image: np.ndarray, pose: PoseEstimate) -> Segmentation: ...
+
+
+# --- pose and fit ------------------------------------------------------------------
+@runtime_checkable
+class PoseEstimator(Protocol):
+    """Maps a photo to a PoseEstimate (raises ValueError when nobody is found)."""
+
+    def __call__(self, image: np.ndarray) -> PoseEstimate: ...
+
+
+@runtime_checkable
+class Fitter(Protocol):
+    """Maps a PoseEstimate to a BodyFit (the body in the photo's pose and the camera)."""
+
+    def __call__(self, estimate: PoseEstimate) -> BodyFit: ...
+
+
+# --- predict -----------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class PredictInput:
+    """What the predictor reads for one garment: the canonical image and the photo, each
+    with that garment's mask (H, W) bool and the 2D pose landmarks (33, 2) in its own
+    pixels. Either image may be None (a predictor then uses the other)."""
+
+    canonical: np.ndarray | None = None
+    canonical_mask: np.ndarray | None = None
+    canonical_landmarks: np.ndarray | None = None
+    photo: np.ndarray | None = None
+    photo_mask: np.ndarray | None = None
+    photo_landmarks: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
 class PatternPrediction:
     """What the predict stage returns.
 
-    pattern        the predicted sewing pattern (dwnb Pattern, cm)
-    garment_class  its class (one of dwnb.templates.TEMPLATE_CLASSES for the baselines)
+    pattern        the predicted sewing pattern (cm)
+    garment_class  its class (one of dwnb.pattern.templates.TEMPLATE_CLASSES)
     method         which predictor made it, e.g. "retrieval baseline"
     neighbours     retrieval: the nearest reference samples, best first ({sample_id, class, distance})
     scale          the uniform scale applied to fit the body (1: none)
     info           predictor details (distance terms, timings, a note on what the method is)
     """
 
-    pattern: object
+    pattern: Pattern
     garment_class: str
     method: str
     neighbours: tuple = ()
@@ -61,10 +159,111 @@ class PatternPrediction:
 
 @runtime_checkable
 class Predictor(Protocol):
-    """Anything that maps a query (dwnb.model.retrieval.Query: the canonical image and
-    the photo with their garment masks and landmarks) and an optional fitted body to
-    a PatternPrediction."""
+    """Maps one garment's PredictInput and the fitted body (optional) to a PatternPrediction."""
 
     name: str
 
-    def __call__(self, query, body=None) -> PatternPrediction: ...
+    def __call__(self, query: PredictInput, body: Body | None = None) -> PatternPrediction: ...
+
+
+# --- drape -------------------------------------------------------------------------
+@dataclass(frozen=True)
+class DrapeReport:
+    """What a drape did (times in s, distances in m). max_stitch_gap is the largest
+    gap when the seams were welded (after that the seams are closed: welded vertices
+    are one vertex of the solver's mesh)."""
+
+    wall_time: float
+    frames: int
+    newton_iterations: int
+    min_distance: float
+    intersecting_pairs: int
+    max_strain: float
+    max_stitch_gap: float
+    on_body: bool
+    stage_seconds: dict
+    garments: int
+    vertices: int
+    notes: tuple = ()
+
+    def to_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True, eq=False)
+class DrapeResult:
+    """garments        the meshed garments (in their layer order, bottom first)
+    vertices        #V by 3 final positions of all garments, concatenated in that order
+    faces           #F by 3 faces of that concatenation
+    offsets         vertex offset of each garment in ``vertices``
+    body            the body in the target pose; ``design_body`` where sewing happened
+    frames          (#frames, #V, 3) positions after every step when kept, else None
+    report          DrapeReport
+    rest_positions  (#F, 3, 2) rest shape the solver used (waist shrink included), for repose
+    weld            (#V,) the vertex each vertex was welded to when the seams were closed
+    """
+
+    garments: tuple[Garment, ...]
+    vertices: np.ndarray
+    faces: np.ndarray
+    offsets: tuple[int, ...]
+    body: Body
+    design_body: Body
+    report: DrapeReport
+    frames: np.ndarray | None = None
+    rest_positions: np.ndarray | None = None
+    weld: np.ndarray | None = None
+
+    def garment_vertices(self, i: int = 0) -> np.ndarray:
+        """(#V_i, 3) the draped positions of garment i."""
+        start = self.offsets[i]
+        return self.vertices[start:start + self.garments[i].num_vertices]
+
+
+@runtime_checkable
+class Draper(Protocol):
+    """Drapes a pattern on a body, into the body's pose; progress(stage, k, n) may cancel."""
+
+    def __call__(self, pattern: Pattern, body: Body, progress: Progress | None = None) -> DrapeResult: ...
+
+
+# --- texture -----------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class GarmentTexture:
+    """A garment's fabric in its pattern's own UV (the panels' 2D layout, cm).
+
+    image          (H, W, 3) uint8 RGB texture atlas
+    coverage       (H, W) bool texels seen in the photo (the rest is filled)
+    texels_per_cm  resolution of the atlas
+    method         which texture stage made it
+    """
+
+    image: np.ndarray
+    coverage: np.ndarray
+    texels_per_cm: float
+    method: str
+
+
+# --- one garment of a photo ----------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class GarmentResult:
+    """Everything the pipeline made for one garment of the photo.
+
+    mask            (H, W) bool the garment in the photo
+    canonical_mask  (S, S) bool the garment in the canonical image
+    prediction      its predicted pattern
+    drape           the drape on the fitted body, or None when draping was off or failed
+    texture         its texture, or None without a texture stage
+    layer           0 for the innermost garment, counting outwards
+    """
+
+    mask: np.ndarray
+    canonical_mask: np.ndarray
+    prediction: PatternPrediction
+    drape: DrapeResult | None = None
+    texture: GarmentTexture | None = None
+    layer: int = 0
+
+    @property
+    def pattern(self) -> Pattern:
+        return self.prediction.pattern

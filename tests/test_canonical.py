@@ -10,12 +10,13 @@ cv2 = pytest.importorskip("cv2")
 from dwnb import Camera  # noqa: E402
 from dwnb.body import default_model  # noqa: E402
 from dwnb.body.synthetic import _TOP, background, body_colors, synthetic_photo  # noqa: E402
-from dwnb.canonical import (CANONICAL_BACKGROUND, CANONICAL_HEIGHT_FRACTION, PART_NAMES,  # noqa: E402
-                            CanonicalWarp, OfflineCanonicaliser, build_warp, canonical_camera, canonical_landmarks,
-                            warp_mask)
-from dwnb.pose import estimate_pose  # noqa: E402
-from dwnb.render import render  # noqa: E402
-from dwnb.segment import mask_iou  # noqa: E402
+from dwnb.canonicalise import (CANONICAL_BACKGROUND, CANONICAL_HEIGHT_FRACTION,  # noqa: E402
+                               CanonicalWarp, OfflineCanonicaliser, build_warp, canonical_camera, canonical_landmarks,
+                               warp_mask)
+from dwnb.canonicalise.warp import PART_NAMES  # noqa: E402
+from dwnb.body.estimate import estimate_pose  # noqa: E402
+from dwnb.core.render import render  # noqa: E402
+from dwnb.segment.offline import mask_iou  # noqa: E402
 from dwnb.stages import CanonicalImage, Canonicaliser  # noqa: E402
 
 SIZE = 320
@@ -100,17 +101,17 @@ def test_offline_canonicaliser_is_a_canonicaliser(scene):
     assert result.image.shape == (SIZE, SIZE, 3) and result.image.dtype == np.uint8
     assert (result.image[:4, :4] == CANONICAL_BACKGROUND).all()  # plain background
     info = result.info
-    assert isinstance(info["warp"], CanonicalWarp)
-    assert info["source_landmarks"].shape == info["target_landmarks"].shape == (33, 2)
+    assert isinstance(result.warp, CanonicalWarp)
+    assert info["source_landmarks"].shape == result.target_landmarks.shape == (33, 2)
     assert info["visibility"].shape == (33,) and info["seconds"]["total"] > 0
-    assert info["warp"].part_transforms.shape == (len(PART_NAMES), 2, 3)
+    assert result.warp.part_transforms.shape == (len(PART_NAMES), 2, 3)
 
 
 @pytest.mark.parametrize("pose", POSES)
 def test_warp_lands_the_person_on_the_canonical_layout(scene, pose):
     _, _, _, result = scene(pose)
     target = canonical_landmarks(None, SIZE)
-    planned = np.linalg.norm(result.info["target_landmarks"] - target, axis=1)[BODY]
+    planned = np.linalg.norm(result.target_landmarks - target, axis=1)[BODY]
     assert np.median(planned) < 0.03 * SIZE
     found = estimate_pose(result.image)  # the person mediapipe sees in the output stands in the T-pose
     err = np.linalg.norm(found.landmarks - target, axis=1)[BODY]
@@ -122,7 +123,7 @@ def test_warp_beats_no_warp_on_the_garment_mask(model, t_body, scene, pose):
     body, camera, _, result = scene(pose)
     truth = top_mask(t_body, canonical_camera(t_body, SIZE))
     source = top_mask(body, camera)
-    warp = result.info["warp"]
+    warp = result.warp
     warped = warp_mask(source, result)
     placed = cv2.warpAffine(source.astype(np.uint8), warp.similarity, (SIZE, SIZE), flags=cv2.INTER_NEAREST) > 0
     iou_warp, iou_placed = mask_iou(warped, truth), mask_iou(placed, truth)
@@ -134,11 +135,13 @@ def test_warp_mask_takes_the_warp_or_the_result(scene):
     person = estimate_pose(photo).mask > 0.5
     a = warp_mask(person, result)
     assert a.shape == (SIZE, SIZE) and a.dtype == bool and a.any()
-    assert np.array_equal(a, warp_mask(person, result.info)) and np.array_equal(a, result.info["warp"].warp_mask(person))
+    assert np.array_equal(a, warp_mask(person, result.warp)) and np.array_equal(a, result.warp.warp_mask(person))
     with pytest.raises(ValueError, match="mask: expected shape"):
         warp_mask(person[:10], result)
     with pytest.raises(ValueError, match="warp: expected a CanonicalWarp"):
         warp_mask(person, {"nothing": 1})
+    with pytest.raises(ValueError, match="has no warp"):
+        warp_mask(person, CanonicalImage(result.image, "gemini"))
 
 
 def test_unseen_limb_takes_the_default_t_pose(scene):
@@ -148,7 +151,7 @@ def test_unseen_limb_takes_the_default_t_pose(scene):
     vis[[13, 15, 17, 19, 21]] = 0.0  # the left elbow, wrist and hand hidden
     L = info["source_landmarks"].copy()
     L[[13, 15]] = L[11] + [1.0, 2.0]  # and their estimates garbage (folded onto the shoulder)
-    warp = build_warp(L, vis, info["warp"].source_shape, SIZE)
+    warp = build_warp(L, vis, result.warp.source_shape, SIZE)
     trusted = dict(zip(PART_NAMES, warp.trusted))
     assert not trusted["left_upper_arm"] and not trusted["left_forearm"] and trusted["right_forearm"]
     target = canonical_landmarks(None, SIZE)

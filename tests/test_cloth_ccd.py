@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from dwnb import _core
-from dwnb.cloth import ClothSolver, SolverSettings, has_intersections
+from dwnb.core.cloth import ClothSolver, SolverSettings, has_intersections
 
 c = _core.cloth
 DMIN = 0.318e-3
@@ -36,7 +36,7 @@ def one_triangle_scene(triangle, obstacle):
     rest = np.array([[[0, 0], [1, 0], [0, 1]]], dtype=float)
     tri = np.asarray(triangle, dtype=float)
     # rest shape = the triangle's own shape
-    from dwnb.cloth import rest_positions_from_vertices
+    from dwnb.core.cloth import rest_positions_from_vertices
     return ClothSolver(tri, [[0, 1, 2]], rest_positions_from_vertices(tri, [[0, 1, 2]]),
                        obstacles=obstacle, settings=SolverSettings(self_collision=False))
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from dwnb import _core
-from dwnb.cloth import ClothMaterial, ClothSolver, SolverSettings, square_cloth
+from dwnb.core.cloth import ClothMaterial, ClothSolver, SolverSettings, square_cloth
 from cloth_fd import relative_error
 
 ipctk = pytest.importorskip("ipctk")

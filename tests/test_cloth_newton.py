@@ -5,7 +5,7 @@ import pytest
 import trimesh
 
 from dwnb import _core
-from dwnb.cloth import ClothMaterial, ClothSolver, SolverSettings, has_intersections, square_cloth
+from dwnb.core.cloth import ClothMaterial, ClothSolver, SolverSettings, has_intersections, square_cloth
 
 
 def sphere(radius=0.2, subdivisions=2):

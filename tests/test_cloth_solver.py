@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from dwnb.cloth import (ClothMaterial, ClothSolver, SolverSettings, has_intersections, simulate,
+from dwnb.core.cloth import (ClothMaterial, ClothSolver, SolverSettings, has_intersections, simulate,
                         square_cloth)
 from cloth_fd import fd_gradient, fd_jacobian, relative_error
 

@@ -9,7 +9,7 @@ from dwnb.dataset import dataset_stats, generate, read_index, split_of
 from dwnb.dataset.generate import finished_samples
 from dwnb.dataset.layout import SampleSpec, sample_dir
 from dwnb.dataset.torch_dataset import PatternDataset
-from dwnb.templates import TEMPLATE_CLASSES
+from dwnb.pattern.templates import TEMPLATE_CLASSES
 
 FAST = {"max_edge": 6.0}
 

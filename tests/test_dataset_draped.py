@@ -9,7 +9,7 @@ import pytest
 
 from dwnb.dataset import generate
 from dwnb.dataset.generate import finished_samples
-from dwnb.templates import TEMPLATE_CLASSES
+from dwnb.pattern.templates import TEMPLATE_CLASSES
 
 COARSE = {"max_edge": 10.0, "image_size": 64, "supersample": 1, "max_settle_steps": 3, "pose_seconds": 0.2,
           "max_step_seconds": 60.0}

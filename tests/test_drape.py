@@ -31,7 +31,7 @@ def _ipctk_intersects(result) -> bool:
     pair by pair with that adjacency, every other pair tested."""
     import ipctk
 
-    from dwnb.topology import weld_map
+    from dwnb.mesh.topology import weld_map
 
     pairs = np.concatenate([g.stitch_pairs + o for g, o in zip(result.garments, result.offsets)])
     faces = result.weld[result.faces]
@@ -77,7 +77,7 @@ def _reached(result, pose: str) -> bool:
 
 
 def _check_drape(result, pose: str) -> None:
-    from dwnb.cloth import ClothMaterial
+    from dwnb.core.cloth import ClothMaterial
 
     report = result.report
     assert report.intersecting_pairs == 0, report.notes
@@ -109,11 +109,10 @@ WALKING = [("garmentcode/shirt_mean_specification.json", 8.0, 1.08),
 @pytest.mark.parametrize("path, max_edge, size", WALKING, ids=["shirt_mean", "skirt_2_panels", "pants_straight_sides"])
 def test_shared_patterns_drape_into_walking(path, max_edge, size):
     pytest.importorskip("ipctk")
-    from dwnb.model.retrieval import scale_pattern
 
     pattern = load_pattern(PACKAGE_PATTERNS / path)
     if size != 1.0:
-        pattern = scale_pattern(pattern, size)
+        pattern = pattern.scaled(size)
     result = drape(pattern, pose="walking", config=DrapeConfig(max_edge=max_edge, max_settle_steps=5))
     _check_drape(result, "walking")
 
@@ -123,11 +122,10 @@ def test_two_layers_keep_their_order():
     the shirt over them; after the move into walking the shirt is still outside the
     trousers wherever it covers them."""
     pytest.importorskip("ipctk")
-    from dwnb.model.retrieval import scale_pattern
 
     # the template is cut for Korosteleva's smaller body: two sizes (16%) up, it fits the
     # default body (as it is, its armholes and shoulders stay ~3 cm open against the strain limit)
-    tee = scale_pattern(load_pattern(PACKAGE_PATTERNS / "neuraltailor/basic_tee/tee.json"), 1.16)
+    tee = load_pattern(PACKAGE_PATTERNS / "neuraltailor/basic_tee/tee.json").scaled(1.16)
     pants = load_pattern(PACKAGE_PATTERNS / "neuraltailor/pants/pants_straight_sides.json")
     result = drape([tee, pants], pose="walking", config=DrapeConfig(max_edge=8.0, max_settle_steps=5))
     assert [g.pattern.name for g in result.garments] == [pants.name, tee.name]  # bottom layer first

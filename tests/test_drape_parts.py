@@ -8,7 +8,7 @@ import trimesh
 from dwnb.drape import garment_layers, push_out_of_body, waist_triangles
 from dwnb.drape.prepass import bending_pairs, mesh_edges
 from dwnb.drape.waist import boundary_loops, shrink_rest_shape
-from dwnb.proximity import signed_distance
+from dwnb.core.proximity import signed_distance
 
 
 def grid(n=12, size=0.4, z=0.0, y0=-0.2):
@@ -164,7 +164,7 @@ def test_shrink_respects_the_strain_limit():
 
 
 def test_skin_carry_follows_the_nearest_skin():
-    from dwnb.cloth import skin_carry
+    from dwnb.core.cloth import skin_carry
 
     V0 = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
     F = np.array([[0, 1, 2], [0, 2, 3]])

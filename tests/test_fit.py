@@ -13,8 +13,8 @@ from dwnb.body import default_model  # noqa: E402
 from dwnb.body.metrics import COCO17, procrustes_error, root_aligned_error  # noqa: E402
 from dwnb.body.synthetic import synthetic_photo  # noqa: E402
 from dwnb.cli import main  # noqa: E402
-from dwnb.fit import BodyFit  # noqa: E402
-from dwnb.pose import estimate_pose  # noqa: E402
+from dwnb.body.fit import BodyFit  # noqa: E402
+from dwnb.body.estimate import estimate_pose  # noqa: E402
 
 CASES = [("walking", 20.0, 5.0), ("hands_on_hips", -30.0, 0.0), ("arms_up", 0.0, 10.0)]
 
@@ -48,7 +48,7 @@ def test_round_trip_joint_error_under_10_cm(fits):
 
 
 def test_fit_beats_mediapipe_world_landmarks_after_procrustes(fits):
-    from dwnb.pose import COCO_FROM_MEDIAPIPE
+    from dwnb.body.estimate import COCO_FROM_MEDIAPIPE
 
     ours, theirs = [], []
     for truth, true_camera, _, fit in fits:
@@ -73,7 +73,7 @@ def test_fitted_camera_reprojects_onto_the_landmarks(fits):
 
 
 def test_fitted_body_is_upright_and_within_joint_limits(fits):
-    from dwnb.fit import _limits
+    from dwnb.body.fit import _limits
 
     lo, hi = _limits()
     for _, _, _, fit in fits:
@@ -92,7 +92,7 @@ def test_fit_rejects_an_estimate_that_sees_too_little(fits):
 
 
 def test_fit_with_shape_runs_and_keeps_the_camera_consistent(fits):
-    from dwnb.fit import FitSettings
+    from dwnb.body.fit import FitSettings
 
     _, _, image, plain = fits[1]
     fit = fit_body(estimate_pose(image), settings=FitSettings(fit_shape=True, max_iterations=60))

@@ -15,9 +15,9 @@ def cross2(u, v):
 
 from conftest import PACKAGE_PATTERNS
 from dwnb import _core
-from dwnb.garment import mesh_pattern, triangle_angles
+from dwnb.mesh.garment import mesh_pattern, triangle_angles
 from dwnb.pattern import PatternError, load_pattern, pattern_from_dict
-from dwnb.sampling import edge_fractions
+from dwnb.mesh.sampling import edge_fractions
 
 COARSE = 3.0  # cm: every shared pattern is meshed at this size in the suite
 

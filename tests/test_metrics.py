@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import PACKAGE_PATTERNS
-from dwnb.model.metrics import (chamfer_distance, evaluate_patterns, match_panels, outline_points,
+from dwnb.predict.metrics import (chamfer_distance, evaluate_patterns, match_panels, outline_points,
                                 panel_shape_l2, rotation_quaternion)
 from dwnb.pattern import EdgeRef, Stitch, load_pattern
 

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from dwnb.model.retrieval import DEFAULT_INDEX
+from dwnb.predict.retrieval import DEFAULT_INDEX
 
 DEMO = DEFAULT_INDEX.parent.parent / "demo" / "person.png"
 

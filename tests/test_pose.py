@@ -11,7 +11,7 @@ pytest.importorskip("mediapipe")
 from dwnb import Camera  # noqa: E402
 from dwnb.body import default_model  # noqa: E402
 from dwnb.body.synthetic import background, synthetic_photo  # noqa: E402
-from dwnb.pose import COCO_FROM_MEDIAPIPE, PoseEstimate, draw_landmarks, estimate_pose  # noqa: E402
+from dwnb.body.estimate import COCO_FROM_MEDIAPIPE, PoseEstimate, draw_landmarks, estimate_pose  # noqa: E402
 
 
 @pytest.fixture(scope="session")
@@ -68,7 +68,7 @@ def test_several_people_takes_the_largest_and_warns():
     model = default_model()
     near = model.body(pose="arms_down")
     far = model.body(pose="a_pose")
-    from dwnb.render import RenderMesh, render
+    from dwnb.core.render import RenderMesh, render
 
     shift = np.array([1.1, 0.0, -1.5])
     camera = Camera.look_at([0.3, 0.95, 3.6], [0.3, 0.85, 0.0], width=640, height=480, fov_y_deg=45)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dwnb.model.retrieval import (SKELETON_FEATURES, RetrievalIndex, garment_crop, scale_pattern, silhouette,
+from dwnb.predict.retrieval import (SKELETON_FEATURES, RetrievalIndex, garment_crop, silhouette,
                                   skeleton_features)
 
 
@@ -50,30 +50,6 @@ def test_crops_keep_only_the_garment():
     assert c.shape == (10, 20, 3) and (c == (10, 200, 30)).all()
     s = silhouette(m, margin=0.0)
     assert s.shape == (10, 20, 3) and (s == 255).all()
-
-
-def test_scale_pattern_scales_every_length_and_keeps_seams():
-    from dwnb.templates import load_template, sample_design
-
-    d = sample_design(load_template("skirt_2_panels"), np.random.default_rng(3))
-    p = d.pattern
-    q = scale_pattern(p, 1.1)
-    q.validate()
-    assert q.total_seam_length() == pytest.approx(1.1 * p.total_seam_length(), rel=1e-7)
-    assert q.area() == pytest.approx(1.21 * p.area(), rel=1e-7)  # JSON numbers are rounded
-
-
-def test_design_frame_survives_garmentcode_json(tmp_path):
-    from dwnb.drape.placement import design_pose
-    from dwnb.pattern import Pattern
-    from dwnb.templates import load_template, sample_design
-
-    d = sample_design(load_template("tee"), np.random.default_rng(0))
-    assert design_pose(d.pattern) == "t_pose"
-    d.pattern.save(tmp_path / "p.json")                   # GarmentCode JSON (cm)
-    back = Pattern.load(tmp_path / "p.json")
-    assert back.source_format == "garmentcode" and design_pose(back) == "t_pose"
-    assert design_pose(scale_pattern(back, 1.05)) == "t_pose"
 
 
 def test_index_round_trip_and_checks(tmp_path):

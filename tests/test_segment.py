@@ -6,10 +6,10 @@ import pytest
 
 import dwnb
 from dwnb.body.synthetic import _SHORTS, _TOP, body_colors, synthetic_photo
-from dwnb.camera import Camera
-from dwnb.pose import estimate_pose
-from dwnb.render import RenderMesh, render
-from dwnb.segment import mask_iou, segment
+from dwnb.core.camera import Camera
+from dwnb.body.estimate import estimate_pose
+from dwnb.core.render import RenderMesh, render
+from dwnb.segment.offline import mask_iou, segment
 
 
 def photo_with_truth(pose, azimuth):

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from dwnb.pattern import pattern_from_dict
-from dwnb.templates import (TEMPLATE_CLASSES, apply_parameters, load_template, sample_design, sample_designs,
+from dwnb.pattern.templates import (TEMPLATE_CLASSES, apply_parameters, load_template, sample_design, sample_designs,
                             sample_parameters, seam_ratio_drift)
 
 

@@ -1,7 +1,7 @@
 """Vertex components and seam welding."""
 import numpy as np
 
-from dwnb.topology import component_labels, weld_map
+from dwnb.mesh.topology import component_labels, weld_map
 
 
 def test_components_and_weld():

@@ -18,7 +18,7 @@ from PIL import Image
 
 from dwnb.image import load_image
 from dwnb.stages import Canonicaliser
-from dwnb.vlm import CANONICAL_PROMPT, GeminiCanonicaliser, OpenAICanonicaliser, VLMError
+from dwnb.canonicalise import CANONICAL_PROMPT, GeminiCanonicaliser, OpenAICanonicaliser, VLMError
 
 KEY = "sk-test-SECRET-123456"
 
@@ -205,7 +205,7 @@ def test_environment_configuration(monkeypatch, server, photo):
 
 
 def test_keys_never_appear_in_errors_logs_or_repr(server, photo, caplog):
-    caplog.set_level(logging.DEBUG, logger="dwnb.vlm")
+    caplog.set_level(logging.DEBUG, logger="dwnb.canonicalise")
     server.reply(500, {"error": {"message": f"bad key {KEY}", "status": "INTERNAL"}})
     server.reply(401, {"error": {"message": f"Incorrect API key provided: {KEY}", "type": "invalid_request_error"}})
     with pytest.raises(VLMError) as err:

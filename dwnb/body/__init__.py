@@ -6,9 +6,10 @@ measurements (`shape_from_measurements`); poses from the named library
 (`named_pose`, `pose_names`), explicit joint rotations (`Pose.from_rotations`)
 or interpolation (`interpolate_poses`). docs/body.md has the conventions.
 """
-from .body import PHENOTYPES, SIMULATION_PART, Body, Shape
-from .measurements import MEASUREMENTS, Measurements, ShapeFit, measure, shape_for_height, shape_from_measurements
-from .poses import JOINTS, Pose, interpolate_poses, named_pose, pose_names
+from dwnb.body.body import PHENOTYPES, SIMULATION_PART, Body, Shape
+from dwnb.body import measurements as _measurements
+from dwnb.body.measurements import MEASUREMENTS, Measurements, ShapeFit, shape_for_height
+from dwnb.body.poses import JOINTS, Pose, interpolate_poses, named_pose, pose_names
 
 __all__ = ["Body", "Shape", "Pose", "PHENOTYPES", "JOINTS", "SIMULATION_PART", "MEASUREMENTS", "Measurements",
            "ShapeFit", "make_body", "default_model", "measure", "shape_for_height", "shape_from_measurements",
@@ -17,9 +18,23 @@ __all__ = ["Body", "Shape", "Pose", "PHENOTYPES", "JOINTS", "SIMULATION_PART", "
 
 def default_model():
     """The process-wide anny model (loaded on first use; builds anny's cache once per machine)."""
-    from .anny_model import default_model as _default
+    from dwnb.body.anny_model import default_model as _default
 
     return _default()
+
+
+def measure(shape=None, model=None) -> Measurements:
+    """Height, bust, waist and hips in cm of `shape` (default: the default body) on `model` (default anny)."""
+    return _measurements.measure(model or default_model(), shape)
+
+
+def shape_from_measurements(height: float | None = None, bust: float | None = None, waist: float | None = None,
+                            hips: float | None = None, *, model=None, fixed: dict | None = None,
+                            prior_weight: float = 1.0) -> ShapeFit:
+    """The shape whose measurements (cm) match those given, on `model` (default anny):
+    dwnb.body.measurements.shape_from_measurements."""
+    return _measurements.shape_from_measurements(model or default_model(), height, bust, waist, hips, fixed=fixed,
+                                                 prior_weight=prior_weight)
 
 
 def make_body(shape=None, pose=None, model=None) -> Body:
@@ -31,11 +46,11 @@ def make_body(shape=None, pose=None, model=None) -> Body:
 
 def __getattr__(name):
     if name == "AnnyModel":
-        from .anny_model import AnnyModel
+        from dwnb.body.anny_model import AnnyModel
 
         return AnnyModel
     if name == "SmplxModel":
-        from .smplx_model import SmplxModel
+        from dwnb.body.smplx_model import SmplxModel
 
         return SmplxModel
     raise AttributeError(name)

@@ -24,19 +24,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .body import PHENOTYPES, Body, Shape
-from .cache import ensure_anny_cache, ANNY_VERSION
-from .frame import ANNY_TO_DWNB
-from .poses import JOINTS, as_pose
+from dwnb.body.body import PHENOTYPES, Body, Shape
+from dwnb.body.cache import ANNY_CONFIG, ANNY_VERSION, _prune, ensure_anny_cache, import_anny
+from dwnb.body.frame import ANNY_TO_DWNB
+from dwnb.body.poses import JOINTS, as_pose
 
 if TYPE_CHECKING:
     import torch
 
-__all__ = ["AnnyModel", "ANNY_CONFIG", "default_model", "JOINT_BONES"]
-
-# Arguments of anny.Anny; part of anny's cache key except skinning_method. Dense
-# linear blend skinning in torch: no warp kernels compiled (and cached) at run time.
-ANNY_CONFIG = dict(skinning_method="lbs")
+__all__ = ["AnnyModel", "default_model", "JOINT_BONES"]
 
 # Which anny bones each shared joint drives, with the share of its rotation.
 JOINT_BONES = {
@@ -68,22 +64,9 @@ JOINT_POSITION_BONE = {
 PART_NAMES = ("body", "eye_left", "eye_right", "mouth")
 
 
-def _import_anny():
-    try:
-        import anny  # noqa: F401
-        import anny.paths  # noqa: F401
-        import torch  # noqa: F401
-    except ImportError as exc:
-        raise RuntimeError(f"the body model needs anny and torch: pip install anny=={ANNY_VERSION} torch==2.13.0 "
-                           f"({exc})") from exc
-    import anny
-
-    return anny
-
-
 def _face_components(faces: np.ndarray, n_vertices: int) -> np.ndarray:
     """(#F,) connected-component label of each face (faces sharing a vertex connect)."""
-    from ..topology import component_labels, face_edges
+    from dwnb.mesh.topology import component_labels, face_edges
 
     roots = component_labels(n_vertices, face_edges(faces))
     _, labels = np.unique(roots[faces[:, 0]], return_inverse=True)
@@ -92,7 +75,7 @@ def _face_components(faces: np.ndarray, n_vertices: int) -> np.ndarray:
 
 def _minimal_rotation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(3, 3) the smallest rotation taking direction a (3,) to direction b (3,)."""
-    from .rotations import rotvec_to_matrix
+    from dwnb.body.rotations import rotvec_to_matrix
 
     a = a / np.linalg.norm(a)
     b = b / np.linalg.norm(b)
@@ -115,7 +98,7 @@ class AnnyModel:
     def __init__(self, progress=None):
         import torch
 
-        anny = _import_anny()
+        anny = import_anny()
         folder = ensure_anny_cache(progress)
         previous = anny.paths.get_anny_cache_path()
         anny.paths.set_anny_cache_path(folder)
@@ -123,8 +106,6 @@ class AnnyModel:
             self.anny = anny.Anny(**ANNY_CONFIG)
         finally:
             anny.paths.set_anny_cache_path(previous)
-        from .cache import _prune
-
         _prune(folder)  # in case anny built something it had not found (a changed cache key)
         self.anny.requires_grad_(False)
         self.dtype = torch.float64
@@ -191,7 +172,7 @@ class AnnyModel:
                 D[idx[bone]] = P.T @ W
                 P = W
         # anny's little toes pierce the fourth toes in its rest pose: spread them a little.
-        from .rotations import axis_rotation
+        from dwnb.body.rotations import axis_rotation
 
         for side, sign in (("L", 1.0), ("R", -1.0)):
             for bone, degrees in ((f"toe5-1.{side}", 9.0), (f"toe4-1.{side}", 3.0)):
@@ -230,7 +211,7 @@ class AnnyModel:
     def default_shape(self) -> Shape:
         """anny's average phenotypes with the height phenotype set for a 170 cm body."""
         if self._default_shape is None:
-            from .measurements import shape_for_height
+            from dwnb.body.measurements import shape_for_height
 
             self._default_shape = shape_for_height(self, 170.0)
         return self._default_shape

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .poses import Pose
+from dwnb.body.poses import Pose
 
 __all__ = ["Body", "Shape", "PHENOTYPES", "SIMULATION_PART"]
 
@@ -128,7 +128,7 @@ class Body:
 
     def signed_distance(self, points) -> np.ndarray:
         """(n,) signed distance in metres from `points` (n, 3) to the skin, negative inside."""
-        from ..proximity import signed_distance
+        from dwnb.core.proximity import signed_distance
 
         return signed_distance(*self.skin, points)
 

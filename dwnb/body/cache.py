@@ -6,7 +6,7 @@ loads from one 51 MB file, `v<N>/build_compact_model_data_<hash>.safetensors`.
 dwnb builds into `cache_dir()` under a lock, deletes the intermediates, and
 points anny at that folder from then on.
 
-`python -m dwnb.body.cache` builds it (a no-op when present); `make` runs it.
+`dwnb cache` builds it (a no-op when present); `make` runs it.
 """
 from __future__ import annotations
 
@@ -17,11 +17,28 @@ import sys
 import time
 from pathlib import Path
 
-__all__ = ["cache_dir", "anny_cache_dir", "anny_cache_present", "ensure_anny_cache", "ANNY_VERSION"]
+__all__ = ["cache_dir", "anny_cache_dir", "anny_cache_present", "clear_anny_cache", "ensure_anny_cache", "import_anny",
+           "ANNY_CONFIG", "ANNY_VERSION"]
 
 ANNY_VERSION = "0.6.2"
 # The file anny loads after its first build; everything else in its cache is an intermediate.
 _KEEP_PATTERN = "v*/build_compact_model_data_*.safetensors"
+# Arguments of anny.Anny; part of anny's cache key except skinning_method. Dense
+# linear blend skinning in torch: no warp kernels compiled (and cached) at run time.
+ANNY_CONFIG = dict(skinning_method="lbs")
+
+
+def import_anny():
+    try:
+        import anny  # noqa: F401
+        import anny.paths  # noqa: F401
+        import torch  # noqa: F401
+    except ImportError as exc:
+        raise RuntimeError(f"the body model needs anny and torch: pip install anny=={ANNY_VERSION} torch==2.13.0 "
+                           f"({exc})") from exc
+    import anny
+
+    return anny
 
 
 def cache_dir() -> Path:
@@ -101,9 +118,7 @@ def ensure_anny_cache(progress=None) -> Path:
 
 
 def _build(folder: Path) -> None:
-    from .anny_model import ANNY_CONFIG, _import_anny
-
-    anny = _import_anny()
+    anny = import_anny()
     previous = anny.paths.get_anny_cache_path()
     anny.paths.set_anny_cache_path(folder)
     try:
@@ -115,23 +130,3 @@ def _build(folder: Path) -> None:
 def clear_anny_cache() -> None:
     """Deletes anny_cache_dir() (the next body build takes minutes again)."""
     shutil.rmtree(anny_cache_dir(), ignore_errors=True)
-
-
-def main(argv=None) -> int:
-    import argparse
-
-    parser = argparse.ArgumentParser(prog="python -m dwnb.body.cache",
-                                     description="Build anny's body model cache once per machine.")
-    parser.add_argument("--clear", action="store_true", help="delete the cache first")
-    args = parser.parse_args(argv)
-    if args.clear:
-        clear_anny_cache()
-    present = anny_cache_present()
-    folder = ensure_anny_cache()
-    if present:
-        print(f"dwnb: anny cache present in {folder}")
-    return 0
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .body import PHENOTYPES, Shape
+from dwnb.body.body import PHENOTYPES, Shape
 
 __all__ = ["MEASUREMENTS", "Measurements", "ShapeFit", "measure", "shape_for_height", "shape_from_measurements"]
 
@@ -157,13 +157,11 @@ def _tape(model) -> _Tape:
     return model._tape
 
 
-def measure(shape=None, model=None) -> Measurements:
-    """Height, bust, waist and hips in cm of `shape` (default: the default body) on `model` (default anny)."""
+def measure(model, shape=None) -> Measurements:
+    """Height, bust, waist and hips in cm of `shape` (default: the model's default body) on `model`
+    (dwnb.body.measure defaults the model to anny)."""
     import torch
 
-    from .anny_model import default_model
-
-    model = model or default_model()
     with torch.no_grad():
         m = _tape(model).measure(model, model.phenotypes(shape))
     return Measurements(**{n: float(m[n][0]) for n in MEASUREMENTS})
@@ -199,8 +197,8 @@ def shape_for_height(model, height_cm: float, base: Shape | None = None) -> Shap
     return Shape.from_array(values)
 
 
-def shape_from_measurements(height: float | None = None, bust: float | None = None, waist: float | None = None,
-                            hips: float | None = None, *, model=None, fixed: dict | None = None,
+def shape_from_measurements(model, height: float | None = None, bust: float | None = None, waist: float | None = None,
+                            hips: float | None = None, *, fixed: dict | None = None,
                             prior_weight: float = 1.0) -> ShapeFit:
     """The anny shape whose measurements (cm) match those given.
 
@@ -211,9 +209,6 @@ def shape_from_measurements(height: float | None = None, bust: float | None = No
     measurement outside plausible adult ranges or when none is given."""
     import torch
 
-    from .anny_model import default_model
-
-    model = model or default_model()
     target = {"height": height, "bust": bust, "waist": waist, "hips": hips}
     ranges = {"height": (120, 220), "bust": (60, 160), "waist": (45, 160), "hips": (60, 170)}
     given = {n: float(v) for n, v in target.items() if v is not None}
@@ -262,6 +257,6 @@ def shape_from_measurements(height: float | None = None, bust: float | None = No
         opt.step(closure)
     with torch.no_grad():
         shape = Shape.from_array(phenotypes()[0].numpy())
-    measured = measure(shape, model)
+    measured = measure(model, shape)
     residual = {n: (getattr(measured, n) - given[n]) if n in given else 0.0 for n in MEASUREMENTS}
     return ShapeFit(shape=shape, measured=measured, target=target, residual=residual)

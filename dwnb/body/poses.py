@@ -19,7 +19,7 @@ from typing import Mapping
 
 import numpy as np
 
-from .rotations import axis_rotation, matrix_to_rotvec, rotvec_to_matrix, slerp_rotvecs
+from dwnb.body.rotations import axis_rotation, matrix_to_rotvec, rotvec_to_matrix, slerp_rotvecs
 
 __all__ = ["JOINTS", "JOINT_PARENTS", "Pose", "named_pose", "pose_names", "interpolate_poses", "as_pose"]
 

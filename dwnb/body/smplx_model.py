@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .body import Body
-from .poses import JOINTS, as_pose
+from dwnb.body.body import Body
+from dwnb.body.poses import JOINTS, as_pose
 
 __all__ = ["SmplxModel", "SmplxShape"]
 

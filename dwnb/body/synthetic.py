@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .body import Body
+from dwnb.body.body import Body
 
 __all__ = ["body_colors", "synthetic_photo", "background"]
 
@@ -74,7 +74,7 @@ def background(width: int, height: int, horizon: float = 0.62, seed: int = 0) ->
 
 def synthetic_photo(body: Body, camera, supersample: int = 2, seed: int = 0) -> np.ndarray:
     """(H, W, 3) uint8: `body` rendered through `camera` (a dwnb.Camera) over background()."""
-    from ..render import RenderMesh, render
+    from dwnb.core.render import RenderMesh, render
 
     result = render([RenderMesh(body.vertices, body.faces, colors=body_colors(body))], camera, shading="phong",
                     specular=0.08, supersample=supersample)

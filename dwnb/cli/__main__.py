@@ -1,5 +1,5 @@
 import sys
 
-from . import main
+from dwnb.cli import main
 
 sys.exit(main())

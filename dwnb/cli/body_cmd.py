@@ -6,7 +6,7 @@ from pathlib import Path
 
 
 def register(sub) -> None:
-    from ..body.poses import pose_names
+    from dwnb.body.poses import pose_names
 
     p = sub.add_parser("body", help="write a posed body mesh (anny), optionally from measurements")
     p.add_argument("--height", type=float, metavar="CM", help="body height in cm (default 170)")
@@ -23,8 +23,8 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..body import default_model, named_pose, shape_for_height, shape_from_measurements
-    from ..body.body import Shape
+    from dwnb.body import default_model, named_pose, shape_for_height, shape_from_measurements
+    from dwnb.body.body import Shape
 
     if args.out.suffix.lower() not in (".obj", ".ply", ".glb", ".stl"):
         raise ValueError(f"--out: unsupported mesh format {args.out.suffix!r} (use .obj, .ply, .glb or .stl)")

@@ -36,7 +36,7 @@ def register(sub) -> None:
 
 
 def run_generate(args: argparse.Namespace) -> int:
-    from ..dataset import generate
+    from dwnb.dataset import generate
 
     classes = "all" if args.classes == "all" else [c.strip() for c in args.classes.split(",") if c.strip()]
 
@@ -57,7 +57,7 @@ def run_generate(args: argparse.Namespace) -> int:
 
 
 def run_stats(args: argparse.Namespace) -> int:
-    from ..dataset import dataset_stats
+    from dwnb.dataset import dataset_stats
 
     stats = dataset_stats(args.dir)
     if args.json:

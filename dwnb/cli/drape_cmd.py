@@ -20,9 +20,9 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..body import default_model, make_body, pose_names, shape_for_height
-    from ..drape import DrapeConfig, drape
-    from ..pattern import load_pattern
+    from dwnb.body import default_model, make_body, pose_names, shape_for_height
+    from dwnb.drape import DrapeConfig, drape
+    from dwnb.pattern import load_pattern
 
     if args.pose not in pose_names():
         raise ValueError(f"--pose: unknown pose {args.pose!r} (poses: {', '.join(pose_names())})")

@@ -7,8 +7,8 @@ import sys
 import time
 from pathlib import Path
 
-from ..garment import mesh_pattern
-from ..pattern import load_pattern
+from dwnb.mesh.garment import mesh_pattern
+from dwnb.pattern import load_pattern
 
 
 def register(sub) -> None:

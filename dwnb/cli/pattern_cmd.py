@@ -5,7 +5,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..pattern import PatternError, load_pattern
+from dwnb.pattern import PatternError, load_pattern
 
 GATHER_REPORT = 1.01  # seams whose sides differ by more than 1% are listed as gathers
 
@@ -70,7 +70,7 @@ def check(args: argparse.Namespace) -> int:
 
 
 def export(args: argparse.Namespace) -> int:
-    from ..pattern.exports import export_pattern
+    from dwnb.pattern.exports import export_pattern
 
     targets = [p for p in (args.svg, args.png, args.dxf, args.pdf) if p is not None]
     if not targets:

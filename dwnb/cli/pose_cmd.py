@@ -21,8 +21,8 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
     from PIL import Image
 
-    from ..fit import FitSettings, fit_body
-    from ..pose import draw_landmarks, estimate_pose, load_image
+    from dwnb.body.fit import FitSettings, fit_body
+    from dwnb.body.estimate import draw_landmarks, estimate_pose, load_image
 
     if not 5 <= args.fov <= 150:
         raise ValueError(f"--fov: expected degrees in [5, 150], got {args.fov}")

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..camera import Camera
-from ..render import RenderMesh, render
+from dwnb.core.camera import Camera
+from dwnb.core.render import RenderMesh, render
 
 # Colours for meshes that carry none: a skin tone for the first (the body), then garments.
 PALETTE = [(0.87, 0.72, 0.62), (0.25, 0.45, 0.75), (0.80, 0.30, 0.30), (0.35, 0.65, 0.40), (0.85, 0.70, 0.25)]

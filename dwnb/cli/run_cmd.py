@@ -25,15 +25,15 @@ def register(sub) -> None:
 def _canonicaliser(name: str):
     if name == "offline":
         return None
-    from ..vlm import GeminiCanonicaliser, OpenAICanonicaliser
+    from dwnb.canonicalise import GeminiCanonicaliser, OpenAICanonicaliser
 
     return GeminiCanonicaliser() if name == "gemini" else OpenAICanonicaliser()
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..drape import DrapeConfig
-    from ..model.retrieval import RetrievalPredictor
-    from ..pipeline import Pipeline
+    from dwnb.drape import DrapeConfig
+    from dwnb.predict.retrieval import RetrievalPredictor
+    from dwnb.pipeline import Pipeline
 
     if not args.image.is_file():
         raise ValueError(f"{args.image}: no such file")

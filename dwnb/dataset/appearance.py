@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..camera import Camera
-from ..render import Light
+from dwnb.core.camera import Camera
+from dwnb.core.render import Light
 
 __all__ = ["VIEW_KINDS", "garment_look", "body_look", "random_background", "random_lights", "random_view"]
 
@@ -42,7 +42,7 @@ def garment_look(rng: np.random.Generator, garment) -> dict:
     stripes or checks of a random period in cm, laid on the panels' own 2D frame (so
     they follow the cut, as printed fabric does). Returns {"kind", "colors" or "uv" and
     "texture", "description"}."""
-    from ..garment import _atlas_layout
+    from dwnb.mesh.garment import _atlas_layout
 
     kind = rng.choice(["solid", "solid", "stripes", "checks"])
     a = _random_colour(rng)
@@ -77,7 +77,7 @@ def body_look(rng: np.random.Generator, body, garment_kind: str = "upper") -> tu
     body bare (shorts under an upper garment, a top above a lower one; the regions of
     dwnb.body.synthetic.body_colors), with a description. garment_kind: 'upper',
     'lower' or 'full' (a dress or jumpsuit: no underclothes)."""
-    from ..body import synthetic as syn
+    from dwnb.body import synthetic as syn
 
     base = syn.body_colors(body)
     skin = _SKIN_TONES[rng.integers(len(_SKIN_TONES))] * rng.uniform(0.95, 1.05)

@@ -26,8 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..templates import TEMPLATE_CLASSES
-from .layout import SampleSpec
+from dwnb.pattern.templates import TEMPLATE_CLASSES
+from dwnb.dataset.layout import SampleSpec
+from dwnb.pattern.kinds import LOWER, UPPER, kind_of_class
+from dwnb.dataset.workers import pattern_worker
 
 __all__ = ["draped_worker", "VIEW_POSES", "random_shape"]
 
@@ -40,7 +42,7 @@ VIEW_POSES = ("a_pose", "arms_down", "walking", "arms_crossed", "hands_on_hips",
 def random_shape(rng: np.random.Generator):
     """A random adult anny shape: gender anywhere, age young adult to old, muscle,
     weight and proportions around the average, height anywhere in anny's range."""
-    from ..body import Shape
+    from dwnb.body import Shape
 
     return Shape(gender=rng.uniform(0, 1), age=rng.uniform(0.5, 0.9), muscle=rng.uniform(0.25, 0.75),
                  weight=rng.uniform(0.25, 0.75), height=rng.uniform(0.2, 0.8), proportions=rng.uniform(0.3, 0.7))
@@ -49,20 +51,15 @@ def random_shape(rng: np.random.Generator):
 # one size up at a time when a design cannot be sewn on the sampled body (see draped_worker)
 SIZE_UPS = (1.0, 1.08, 1.16)
 
-_KIND = {"tee": "upper", "tee_sleeveless": "upper", "jacket": "upper", "jacket_hood": "upper",
-         "pants_straight_sides": "lower", "wb_pants_straight": "lower", "skirt_2_panels": "lower",
-         "skirt_4_panels": "lower", "skirt_8_panels": "lower", "dress_sleeveless": "full",
-         "wb_dress_sleeveless": "full", "jumpsuit_sleeveless": "full"}
-
 
 def _fit_scale(shape, kind: str) -> float:
     """Girth of ``shape`` over the default body's where the garment hangs (bust for
     upper garments, hips for lower ones, the larger ratio for full ones), in [0.85, 1.35]."""
-    from ..body import measure
+    from dwnb.body import measure
 
     m, d = measure(shape), _default_measurements()
     bust, hips = m.bust / d.bust, m.hips / d.hips
-    r = bust if kind == "upper" else hips if kind == "lower" else max(bust, hips)
+    r = bust if kind == UPPER else hips if kind == LOWER else max(bust, hips)
     return float(np.clip(r, 0.85, 1.35))
 
 
@@ -70,7 +67,7 @@ _DEFAULT_MEASUREMENTS = []
 
 
 def _default_measurements():
-    from ..body import measure
+    from dwnb.body import measure
 
     if not _DEFAULT_MEASUREMENTS:
         _DEFAULT_MEASUREMENTS.append(measure(None))
@@ -104,16 +101,14 @@ def _export_draped(garment, vertices, path: Path) -> None:
 
 
 def draped_worker(spec: SampleSpec, folder: Path) -> dict:
-    from ..body import make_body, named_pose
-    from ..canonical import CANONICAL_BACKGROUND, canonical_camera
-    from ..cloth import SolverSettings
-    from ..drape import DrapeConfig, DrapeError, drape, fit_waistbands, repose
-    from ..model.retrieval import scale_pattern
-    from ..garment import mesh_pattern
-    from ..pattern import Pattern
-    from ..render import RenderMesh, render
-    from .appearance import body_look, garment_look, random_background, random_lights, random_view
-    from .workers import pattern_worker
+    from dwnb.body import make_body, named_pose
+    from dwnb.canonicalise import CANONICAL_BACKGROUND, canonical_camera
+    from dwnb.core.cloth import SolverSettings
+    from dwnb.drape import DrapeConfig, DrapeError, drape, fit_waistbands, repose
+    from dwnb.mesh.garment import mesh_pattern
+    from dwnb.pattern import Pattern
+    from dwnb.core.render import RenderMesh, render
+    from dwnb.dataset.appearance import body_look, garment_look, random_background, random_lights, random_view
 
     meta = pattern_worker(spec, folder)
     s = spec.settings
@@ -126,7 +121,7 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     # The templates are sized for an average body; a design is scaled uniformly (seams
     # keep matching) by the sampled body's girth over the default body's, so that it fits
     # this body as it fits that one. The scaled pattern is the sample's pattern.
-    kind = _KIND[spec.garment_class]
+    kind = kind_of_class(spec.garment_class)
     base_scale = _fit_scale(shape, kind)
     base = Pattern.load(folder / "pattern.json")
     # Dataset drapes: seams a few mm open are accepted (they do not show at these image
@@ -151,7 +146,7 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     attempts = []
     for up in SIZE_UPS:
         scale = base_scale * up
-        pattern = scale_pattern(base, scale) if abs(scale - 1) > 1e-9 else base.copy()
+        pattern = base.scaled(scale) if abs(scale - 1) > 1e-9 else base.copy()
         pattern.name = spec.sample_id
         pattern, band_factor = fit_waistbands(pattern, t_body)
         garment = mesh_pattern(pattern, max_edge=max_edge)
@@ -165,7 +160,7 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     if abs(scale - 1) > 1e-9 or band_factor != 1.0:
         import json as _json
 
-        from ..pattern.export_svg import save_svg
+        from dwnb.pattern.export_svg import save_svg
 
         pattern.save(folder / "pattern.json")
         save_svg(pattern, folder / "pattern.svg")
@@ -241,7 +236,7 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     for v in views:
         files[v["image"]] = "a random view of the posed drape"
         files[v["mask"]] = "its mask: 255 garment, 128 the rest of the person, 0 background"
-    from .layout import write_json
+    from dwnb.dataset.layout import write_json
 
     write_json(folder / "body.json", {"model": t_body.model, "shape": shape.to_dict(), "pose": pose_name,
                                       "height_m": round(t_body.height, 4)})

@@ -22,10 +22,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from .. import __version__
-from ..templates import TEMPLATE_CLASSES
-from .layout import LAYOUT_VERSION, SampleSpec, read_index, sample_dir, write_json
-from .workers import WORKERS
+from dwnb._version import __version__
+from dwnb.pattern.templates import TEMPLATE_CLASSES
+from dwnb.dataset.layout import LAYOUT_VERSION, SampleSpec, read_index, sample_dir, write_json
+from dwnb.dataset.draped import draped_worker
+from dwnb.dataset.workers import pattern_worker
+
+# the sample makers `--worker` names: patterns only, or patterns draped and rendered
+WORKERS = {"pattern": pattern_worker, "draped": draped_worker}
 
 __all__ = ["generate", "GenerateReport", "run_spec"]
 

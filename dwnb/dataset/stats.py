@@ -5,8 +5,8 @@ import json
 from collections import Counter, defaultdict
 from pathlib import Path
 
-from .generate import finished_samples
-from .layout import read_manifest
+from dwnb.dataset.generate import finished_samples
+from dwnb.dataset.layout import read_manifest
 
 __all__ = ["dataset_stats"]
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..pattern import load_pattern
-from .generate import finished_samples
+from dwnb.pattern import load_pattern
+from dwnb.dataset.generate import finished_samples
 
 __all__ = ["PatternDataset"]
 

@@ -15,11 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..garment import mesh_pattern
-from ..templates import TEMPLATE_CLASSES, load_template, sample_design
-from .layout import SampleSpec
+from dwnb.mesh.garment import mesh_pattern
+from dwnb.pattern.templates import TEMPLATE_CLASSES, load_template, sample_design
+from dwnb.dataset.layout import SampleSpec
 
-__all__ = ["WORKERS", "design_of", "pattern_worker"]
+__all__ = ["design_of", "pattern_worker"]
 
 
 def design_of(spec: SampleSpec):
@@ -30,7 +30,7 @@ def design_of(spec: SampleSpec):
 
 
 def pattern_worker(spec: SampleSpec, folder: Path) -> dict:
-    from ..pattern.export_svg import save_svg
+    from dwnb.pattern.export_svg import save_svg
 
     template, design = design_of(spec)
     design.pattern.name = spec.sample_id
@@ -53,12 +53,3 @@ def pattern_worker(spec: SampleSpec, folder: Path) -> dict:
         },
         "mesh": {"vertices": garment.num_vertices, "faces": int(len(garment.faces)), "max_edge_cm": max_edge},
     }
-
-
-def _draped(spec: SampleSpec, folder: Path) -> dict:
-    from .draped import draped_worker
-
-    return draped_worker(spec, folder)
-
-
-WORKERS = {"pattern": pattern_worker, "draped": _draped}

@@ -1,8 +1,11 @@
-"""Draping: place a pattern around a body, free it from the body, sew and drape it."""
-from .drape import DrapeConfig, DrapeError, DrapeReport, DrapeResult, drape, repose
-from .layers import garment_layers
-from .placement import fit_waistbands
-from .prepass import PrepassReport, push_out_of_body
-from .waist import waist_triangles
+"""Drape: place a pattern around a body, free it from the body, sew it and carry it into a pose."""
+from dwnb.drape.drape import DrapeCancelled, DrapeConfig, DrapeError, drape, repose
+from dwnb.drape.layers import garment_layers
+from dwnb.drape.placement import fit_waistbands
+from dwnb.drape.prepass import PrepassReport, push_out_of_body
+from dwnb.drape.stage import PoseDraper
+from dwnb.drape.waist import waist_triangles
+from dwnb.stages import DrapeReport, DrapeResult
 
-__all__ = ["DrapeConfig", "DrapeError", "DrapeReport", "DrapeResult", "drape", "repose", "PrepassReport", "garment_layers", "fit_waistbands", "push_out_of_body", "waist_triangles"]
+__all__ = ["DrapeCancelled", "DrapeConfig", "DrapeError", "DrapeReport", "DrapeResult", "PoseDraper", "PrepassReport",
+           "drape", "fit_waistbands", "garment_layers", "push_out_of_body", "repose", "waist_triangles"]

@@ -27,19 +27,30 @@ from typing import Callable
 
 import numpy as np
 
-from ..cloth import ClothMaterial, ClothSolver, SolverSettings, has_intersections, skin_carry
-from ..garment import Garment, mesh_pattern
-from ..pattern import Pattern
-from ..topology import weld_map
-from .placement import CM, design_pose, garment_kind, placement_offset
-from .prepass import free_faces, push_out_of_body, separate_panels
-from .waist import shrink_rest_shape, waist_triangles
+from dwnb.core.cloth import ClothMaterial, ClothSolver, SolverSettings, has_intersections, skin_carry
+from dwnb.mesh.garment import Garment, mesh_pattern
+from dwnb.pattern import Pattern
+from dwnb.mesh.topology import weld_map
+from dwnb.drape.placement import design_pose, garment_kind, placement_offset
+from dwnb.pattern.kinds import LOWER
+from dwnb.units import CM
+from dwnb.drape.prepass import free_faces, push_out_of_body, separate_panels
+from dwnb.drape.waist import shrink_rest_shape, waist_triangles
+from dwnb.errors import Cancelled
+from dwnb.stages import DrapeReport, DrapeResult
 
-__all__ = ["DrapeConfig", "DrapeReport", "DrapeResult", "DrapeError", "drape", "repose"]
+__all__ = ["DrapeCancelled", "DrapeConfig", "DrapeReport", "DrapeResult", "DrapeError", "drape", "repose"]
 
 
 class DrapeError(RuntimeError):
     """Draping could not be done as asked (the message says which stage and why)."""
+
+
+class DrapeCancelled(DrapeError, Cancelled):
+    """A drape's progress callback returned False (a Cancelled of stage "drape")."""
+
+    def __init__(self, message: str):
+        Cancelled.__init__(self, "drape", message)
 
 
 @dataclass(frozen=True)
@@ -89,58 +100,6 @@ class DrapeConfig:
     settings: SolverSettings = field(default_factory=lambda: SolverSettings(spring_stiffness=2e4))
 
 
-@dataclass(frozen=True)
-class DrapeReport:
-    """What a drape did (times in s, distances in m). max_stitch_gap is the largest
-    gap when the seams were welded (after that the seams are closed: welded vertices
-    are one vertex of the solver's mesh)."""
-
-    wall_time: float
-    frames: int
-    newton_iterations: int
-    min_distance: float
-    intersecting_pairs: int
-    max_strain: float
-    max_stitch_gap: float
-    on_body: bool
-    stage_seconds: dict
-    garments: int
-    vertices: int
-    notes: tuple = ()
-
-    def to_dict(self) -> dict:
-        return dict(self.__dict__)
-
-
-@dataclass(frozen=True, eq=False)
-class DrapeResult:
-    """garments        the meshed garments (in their layer order, bottom first)
-    vertices        #V by 3 final positions of all garments, concatenated in that order
-    faces           #F by 3 faces of that concatenation
-    offsets         vertex offset of each garment in ``vertices``
-    body            the body in the target pose; ``design_body`` where sewing happened
-    frames          (#frames, #V, 3) positions after every step when kept, else None
-    report          DrapeReport
-    rest_positions  (#F, 3, 2) rest shape the solver used (waist shrink included), for repose
-    weld            (#V,) the vertex each vertex was welded to when the seams were closed
-    """
-
-    garments: tuple
-    vertices: np.ndarray
-    faces: np.ndarray
-    offsets: tuple
-    body: object
-    design_body: object
-    report: DrapeReport
-    frames: np.ndarray | None = None
-    rest_positions: np.ndarray | None = None
-    weld: np.ndarray | None = None
-
-    def garment_vertices(self, i: int = 0) -> np.ndarray:
-        start = self.offsets[i]
-        return self.vertices[start:start + self.garments[i].num_vertices]
-
-
 def _as_garments(item, max_edge) -> list[Garment]:
     items = list(item) if isinstance(item, (list, tuple)) else [item]
     if not items:
@@ -170,7 +129,7 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
     returning False cancels (DrapeError). Raises ValueError/TypeError for bad
     input and DrapeError when a stage cannot finish.
     """
-    from ..body import make_body, named_pose
+    from dwnb.body import make_body, named_pose
 
     start = time.perf_counter()
     seconds: dict[str, float] = {}
@@ -236,7 +195,7 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
 
     def tick(stage, step, total_steps):
         if progress is not None and progress(stage, step, total_steps) is False:
-            raise DrapeError(f"cancelled during {stage}")
+            raise DrapeCancelled(f"cancelled during {stage}")
 
     # 3. sew, layer by layer: earlier (lower) layers are fitted first and then held
     t0 = time.perf_counter()
@@ -294,7 +253,7 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
 
     # 4. lower garments' waists grip
     for g, o, kind in zip(garments, offsets, kinds):
-        if kind == "lower" and config.waist_factor < 1:
+        if kind == LOWER and config.waist_factor < 1:
             sl = slice(o, o + g.num_vertices)
             welded = weld_map(g.num_vertices, g.stitch_pairs)[g.faces]
             ids = waist_triangles(X[sl], g.faces, band=config.waist_band, welded_faces=welded)
@@ -448,7 +407,7 @@ def _move_and_settle(solver, shape, start_body, target_pose, config, record, tic
     fastest vertex is slower than config.settle_speed. Returns the final body and the
     cloth positions that go with it (with config.allow_partial_pose, a step the solver
     cannot take ends the motion there, and the notes say so)."""
-    from ..body import interpolate_poses, make_body
+    from dwnb.body import interpolate_poses, make_body
 
     t0 = time.perf_counter()
     dt = config.settings.dt
@@ -544,7 +503,7 @@ def repose(result: DrapeResult, pose, config: DrapeConfig = DrapeConfig(),
 
     def tick(stage, step, total_steps):
         if progress is not None and progress(stage, step, total_steps) is False:
-            raise DrapeError(f"cancelled during {stage}")
+            raise DrapeCancelled(f"cancelled during {stage}")
 
     pairs = np.concatenate([g.stitch_pairs + o for g, o in zip(result.garments, result.offsets)])
     BV, BF = result.body.skin
@@ -571,7 +530,7 @@ def repose(result: DrapeResult, pose, config: DrapeConfig = DrapeConfig(),
 
 
 def named_pose_of(pose):
-    from ..body import named_pose
+    from dwnb.body import named_pose
 
     return named_pose(pose) if isinstance(pose, str) else pose
 

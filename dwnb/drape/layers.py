@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..topology import component_labels
+from dwnb.mesh.topology import component_labels
 
 __all__ = ["garment_layers"]
 

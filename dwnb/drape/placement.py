@@ -27,12 +27,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..proximity import ProximityScene
+from dwnb.core.proximity import ProximityScene
+from dwnb.pattern.kinds import LOWER, UPPER
+from dwnb.units import CM
 
 __all__ = ["SOURCE_FRAMES", "Landmarks", "body_landmarks", "design_frame", "design_pose", "placement_offset", "garment_kind",
            "is_waistband", "torso_girth", "fit_waistbands"]
-
-CM = 0.01
 
 
 @dataclass(frozen=True)
@@ -72,7 +72,7 @@ def design_pose(pattern) -> str:
 def garment_kind(pattern, top_y_cm: float) -> str:
     """'upper' when the garment's top is above its source body's mid-torso, else 'lower'."""
     frame = SOURCE_FRAMES[design_frame(pattern)]
-    return "upper" if top_y_cm > (frame.shoulder_y + frame.waist_y) / 2 else "lower"
+    return UPPER if top_y_cm > (frame.shoulder_y + frame.waist_y) / 2 else LOWER
 
 
 def body_landmarks(body) -> Landmarks:
@@ -106,8 +106,8 @@ def _vertical_alignment(pattern, kind: str, marks: Landmarks) -> tuple[float, fl
     """The body height (m) a garment of ``kind`` is attached at (shoulder line or waist)
     and the vertical shift (m) that brings its source frame's one there."""
     frame = SOURCE_FRAMES[design_frame(pattern)]
-    target = marks.shoulder_y if kind == "upper" else marks.waist_y
-    return target, target - (frame.shoulder_y if kind == "upper" else frame.waist_y) * CM
+    target = marks.shoulder_y if kind == UPPER else marks.waist_y
+    return target, target - (frame.shoulder_y if kind == UPPER else frame.waist_y) * CM
 
 
 def placement_offset(pattern, vertices_m: np.ndarray, body) -> tuple[np.ndarray, str]:
@@ -119,7 +119,7 @@ def placement_offset(pattern, vertices_m: np.ndarray, body) -> tuple[np.ndarray,
     target, dy = _vertical_alignment(pattern, kind, marks)
     # horizontally: centre on the torso at the garment's attachment height
     V, _ = body.skin
-    band = np.abs(V[:, 1] - target + (0.06 if kind == "upper" else -0.02)) < 0.01
+    band = np.abs(V[:, 1] - target + (0.06 if kind == UPPER else -0.02)) < 0.01
     band &= np.abs(V[:, 0] - marks.centre_x) < 0.15
     body_z = float(0.5 * (V[band, 2].min() + V[band, 2].max())) if band.any() else 0.0
     g_band = np.abs(vertices_m[:, 1] + dy - target) < 0.15

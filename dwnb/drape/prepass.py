@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..proximity import ProximityScene, as_mesh
-from ..topology import face_edges
+from dwnb.core.proximity import ProximityScene, as_mesh
+from dwnb.mesh.topology import face_edges
 
 __all__ = ["PrepassReport", "push_out_of_body", "free_faces", "separate_panels", "mesh_edges", "bending_pairs"]
 
@@ -211,7 +211,7 @@ def free_faces(x, faces, body_vertices, body_faces, clearance: float = 0.004, ro
     ``clearance`` further out along the way out of the body, and the pre-pass runs
     again, until the exact test finds no crossing. Returns the positions; raises
     RuntimeError when ``rounds`` are not enough."""
-    from ..cloth import first_intersection
+    from dwnb.core.cloth import first_intersection
 
     x = np.array(x, dtype=np.float64)
     scene = ProximityScene([(np.asarray(body_vertices), np.asarray(body_faces))])
@@ -234,7 +234,7 @@ def separate_panels(x, faces, face_panel, gap: float = 0.008, rounds: int = 20):
     the centre front) are moved apart: of each crossing pair found by the exact test,
     the panel further from the vertical axis through the garment moves ``gap`` further
     out (away from that axis), until no panel crosses another. Returns the positions."""
-    from ..cloth import first_intersection
+    from dwnb.core.cloth import first_intersection
 
     x = np.array(x, dtype=np.float64)
     face_panel = np.asarray(face_panel)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..topology import component_labels, face_edges
+from dwnb.mesh.topology import component_labels, face_edges
 
 __all__ = ["waist_triangles", "shrink_rest_shape", "boundary_loops", "largest_stretch"]
 

@@ -23,14 +23,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ._output import output_path
-from .curves import CircleArc, CubicBezier, QuadraticBezier, Straight
-from .flatten import arc_quadrant_angles, flatten_edge
-from .layout import Layout, PlacedPanel, layout_pattern
-from .marks import edge_anchors, NAME_HEIGHT, STITCH_LABEL_HEIGHT, STITCH_LABEL_INSET, fit_label, panel_centre, \
+from dwnb.pattern._output import output_path
+from dwnb.pattern.curves import CircleArc, CubicBezier, QuadraticBezier, Straight
+from dwnb.pattern.flatten import arc_quadrant_angles, flatten_edge
+from dwnb.pattern.layout import Layout, PlacedPanel, layout_pattern
+from dwnb.pattern.marks import edge_anchors, NAME_HEIGHT, STITCH_LABEL_HEIGHT, STITCH_LABEL_INSET, fit_label, panel_centre, \
     stitch_label, stitches_by_edge
-from .pattern import Pattern
-from .stitch import EdgeRef
+from dwnb.pattern.pattern import Pattern
+from dwnb.pattern.stitch import EdgeRef
 
 __all__ = ["save_dxf", "layout_to_dxf", "dxf_layer_names", "outline_vertices", "DXF_INSUNITS", "DXF_SCALE"]
 

@@ -14,14 +14,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ._output import output_path
-from .flatten import flatten_edge, flatten_outline
-from .layout import Layout, layout_pattern
-from .marks import (edge_anchors, ALLOWANCE_COLOUR, EDGE_ID_COLOUR, EDGE_ID_HEIGHT, LINE_WIDTH, NAME_HEIGHT,
+from dwnb.pattern._output import output_path
+from dwnb.pattern.flatten import flatten_edge, flatten_outline
+from dwnb.pattern.layout import Layout, layout_pattern
+from dwnb.pattern.marks import (edge_anchors, ALLOWANCE_COLOUR, EDGE_ID_COLOUR, EDGE_ID_HEIGHT, LINE_WIDTH, NAME_HEIGHT,
                     NOTCH_LENGTH, OUTLINE_COLOUR, STITCH_LABEL_HEIGHT, STITCH_LABEL_INSET, STITCH_LINE_WIDTH,
                     fit_label, panel_centre, stitch_colour, stitch_label, stitches_by_edge)
-from .pattern import Pattern
-from .stitch import EdgeRef
+from dwnb.pattern.pattern import Pattern
+from dwnb.pattern.stitch import EdgeRef
 
 __all__ = ["save_png", "layout_to_image", "default_dpi", "DEFAULT_WIDTH_PX"]
 

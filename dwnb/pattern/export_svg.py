@@ -21,14 +21,14 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
-from ._output import output_path
-from .curves import CircleArc, CubicBezier, QuadraticBezier, Straight
-from .layout import Layout, PlacedPanel, layout_pattern
-from .marks import (edge_anchors, ALLOWANCE_COLOUR, EDGE_ID_COLOUR, EDGE_ID_HEIGHT, LINE_WIDTH, NAME_HEIGHT,
+from dwnb.pattern._output import output_path
+from dwnb.pattern.curves import CircleArc, CubicBezier, QuadraticBezier, Straight
+from dwnb.pattern.layout import Layout, PlacedPanel, layout_pattern
+from dwnb.pattern.marks import (edge_anchors, ALLOWANCE_COLOUR, EDGE_ID_COLOUR, EDGE_ID_HEIGHT, LINE_WIDTH, NAME_HEIGHT,
                     NOTCH_LENGTH, OUTLINE_COLOUR, STITCH_LABEL_HEIGHT, STITCH_LABEL_INSET, STITCH_LINE_WIDTH,
                     fit_label, panel_centre, stitch_colour, stitch_label, stitches_by_edge)
-from .pattern import Pattern
-from .stitch import EdgeRef
+from dwnb.pattern.pattern import Pattern
+from dwnb.pattern.stitch import EdgeRef
 
 __all__ = ["pattern_to_svg", "save_svg", "layout_to_svg"]
 

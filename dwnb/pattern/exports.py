@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .pattern import Pattern
+from dwnb.pattern.pattern import Pattern
 
 __all__ = ["export_pattern", "EXPORT_FORMATS"]
 
@@ -20,19 +20,19 @@ def export_pattern(pattern: Pattern, path, seam_allowance: float | None = None) 
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".svg":
-        from .export_svg import save_svg
+        from dwnb.pattern.export_svg import save_svg
 
         return save_svg(pattern, path, seam_allowance=seam_allowance)
     if suffix == ".png":
-        from .export_png import save_png
+        from dwnb.pattern.export_png import save_png
 
         return save_png(pattern, path, seam_allowance=seam_allowance)
     if suffix == ".dxf":
-        from .export_dxf import save_dxf
+        from dwnb.pattern.export_dxf import save_dxf
 
         return save_dxf(pattern, path, seam_allowance=seam_allowance)
     if suffix == ".pdf":
-        from .export_pdf import save_pdf
+        from dwnb.pattern.export_pdf import save_pdf
 
         return save_pdf(pattern, path, seam_allowance=seam_allowance)
     shown = repr(path.suffix) if path.suffix else "no extension"

@@ -15,8 +15,8 @@ import math
 
 import numpy as np
 
-from .curves import CircleArc, CubicBezier, QuadraticBezier, Straight
-from .panel import Panel
+from dwnb.pattern.curves import CircleArc, CubicBezier, QuadraticBezier, Straight
+from dwnb.pattern.panel import Panel
 
 __all__ = ["split_bezier", "split_at_extrema", "flatten_bezier", "flatten_arc", "flatten_edge", "flatten_outline", "arc_quadrant_angles", "edge_bounds", "panel_bounds"]
 

@@ -21,16 +21,19 @@ import json
 import math
 import numbers
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .curves import CircleArc, CubicBezier, QuadraticBezier, Straight, abs_to_rel, rel_to_abs
-from .errors import PatternError
-from .panel import Edge, Panel
-from .pattern import Pattern
-from .stitch import EdgeRef, Stitch
+from dwnb.pattern.curves import CircleArc, CubicBezier, QuadraticBezier, Straight, abs_to_rel
+from dwnb.pattern.errors import PatternError
+from dwnb.pattern.panel import Edge, Panel
+from dwnb.pattern.stitch import EdgeRef, Stitch
 
-__all__ = ["load_pattern", "save_pattern", "pattern_from_dict", "pattern_to_dict", "FORMATS"]
+if TYPE_CHECKING:
+    from dwnb.pattern.pattern import Pattern
+
+__all__ = ["read_pattern_json", "write_pattern_json", "pattern_fields", "pattern_to_dict", "FORMATS"]
 
 FORMATS = ("garmentcode", "neuraltailor")
 _PANEL_KEYS = {"vertices", "edges", "translation", "rotation", "label"}
@@ -39,12 +42,9 @@ _TOP_KEYS = {"pattern", "parameters", "parameter_order", "constraints", "constra
 
 
 # --------------------------------------------------------------------------- reading
-def load_pattern(path: str | Path, validate: bool = True) -> Pattern:
-    """Load a GarmentCode or NeuralTailor JSON pattern (dialect detected).
-
-    Raises PatternError for unreadable or malformed files and, when
-    ``validate`` is true, for invalid geometry or stitches.
-    """
+def read_pattern_json(path: str | Path) -> tuple[dict, str]:
+    """The parsed JSON object of a pattern file and the pattern's name (the file's stem
+    without GarmentCode's ``_specification``). PatternError for unreadable files."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -56,11 +56,7 @@ def load_pattern(path: str | Path, validate: bool = True) -> Pattern:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise PatternError(f"{path}: malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
-    name = path.stem.removesuffix("_specification")
-    pattern = pattern_from_dict(data, name=name)
-    if validate:
-        pattern.validate()
-    return pattern
+    return data, path.stem.removesuffix("_specification")
 
 
 def _number(value, what: str, panel=None, edge=None) -> float:
@@ -192,8 +188,9 @@ def _detect_format(data: dict) -> str:
     return "neuraltailor" if any(isinstance(p, dict) and "influence" in p for p in params.values()) else "garmentcode"
 
 
-def pattern_from_dict(data, name: str = "pattern") -> Pattern:
-    """Build a Pattern (cm) from a parsed GarmentCode or NeuralTailor JSON object."""
+def pattern_fields(data, name: str = "pattern") -> dict:
+    """The Pattern constructor's arguments (cm) from a parsed GarmentCode or NeuralTailor
+    JSON object (``Pattern.from_dict`` builds the pattern from them)."""
     if not isinstance(data, dict):
         raise PatternError(f"a pattern file must hold a JSON object, got {type(data).__name__}")
     body = _require(data, "pattern", "pattern file")
@@ -228,7 +225,7 @@ def pattern_from_dict(data, name: str = "pattern") -> Pattern:
     for key in ("parameters", "constraints"):
         if key in data and data[key] is not None and not isinstance(data[key], dict):
             raise PatternError(f"'{key}' must be an object")
-    return Pattern(
+    return dict(
         panels=panels,
         stitches=stitches,
         name=name,
@@ -387,10 +384,9 @@ def pattern_to_dict(pattern: Pattern, format: str = "garmentcode", units_in_mete
     return data
 
 
-def save_pattern(pattern: Pattern, path: str | Path, format: str = "garmentcode", **kwargs) -> Path:
-    """Write ``pattern`` as JSON. The file is written only once the conversion has
-    succeeded (a failed NeuralTailor conversion leaves no partial file)."""
-    data = pattern_to_dict(pattern, format=format, **kwargs)
+def write_pattern_json(data: dict, path: str | Path) -> Path:
+    """Write a pattern's JSON object; the file appears only once complete (written
+    beside it, then renamed)."""
     path = Path(path)
     text = json.dumps(data, indent=2)
     tmp = path.with_name(path.name + ".tmp")

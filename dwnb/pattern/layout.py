@@ -20,9 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .flatten import flatten_outline, panel_bounds
-from .panel import Panel
-from .pattern import Pattern
+from dwnb.pattern.flatten import flatten_outline, panel_bounds
+from dwnb.pattern.panel import Panel
+from dwnb.pattern.pattern import Pattern
 
 __all__ = ["Layout", "PlacedPanel", "layout_pattern", "offset_polygon", "seam_allowance_outline",
            "check_seam_allowance"]

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .panel import Panel
-from .pattern import Pattern
-from .stitch import EdgeRef
+from dwnb.pattern.panel import Panel
+from dwnb.pattern.pattern import Pattern
+from dwnb.pattern.stitch import EdgeRef
 
 __all__ = ["PALETTE", "EdgeAnchor", "edge_anchor", "edge_anchors", "fit_label", "panel_centre", "stitch_colour", "stitch_label",
            "stitches_by_edge", "OUTLINE_COLOUR", "ALLOWANCE_COLOUR", "EDGE_ID_COLOUR",

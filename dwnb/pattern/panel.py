@@ -6,7 +6,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .curves import CircleArc, Curve, Straight
+from dwnb.pattern.curves import CircleArc, Curve, Straight
 
 __all__ = ["Edge", "Panel", "euler_xyz_to_matrix"]
 

@@ -3,15 +3,19 @@ from __future__ import annotations
 
 import copy as _copy
 from dataclasses import dataclass, field
+from dataclasses import replace as _replace
 from pathlib import Path
 
 import numpy as np
 
-from .errors import PatternError
-from .panel import Panel
-from .stitch import EdgeRef, Stitch
+from dwnb.pattern.curves import CircleArc
+from dwnb.pattern.errors import PatternError
+from dwnb.pattern.formats import pattern_fields, pattern_to_dict, read_pattern_json, write_pattern_json
+from dwnb.pattern.panel import Panel
+from dwnb.pattern.stitch import EdgeRef, Stitch
+from dwnb.pattern.validate import find_problems
 
-__all__ = ["Pattern", "SeamReport"]
+__all__ = ["Pattern", "SeamReport", "load_pattern", "pattern_from_dict", "save_pattern"]
 
 
 @dataclass(frozen=True)
@@ -90,8 +94,6 @@ class Pattern:
     # -- checks ---------------------------------------------------------------
     def problems(self) -> list[PatternError]:
         """Every problem that makes this pattern unusable (empty when it is valid)."""
-        from .validate import find_problems
-
         return find_problems(self)
 
     def validate(self) -> "Pattern":
@@ -139,17 +141,44 @@ class Pattern:
                 return False
         return True
 
+    def scaled(self, factor: float) -> "Pattern":
+        """A copy with every length times ``factor`` (outlines, circle radii, translations);
+        Bezier control points are relative to their edges and stay. Seams keep matching,
+        as a uniform scale keeps every ratio; angles and the design parameters stay."""
+        factor = float(factor)
+        if not (factor > 0 and np.isfinite(factor)):
+            raise ValueError(f"factor: must be a positive finite number, got {factor}")
+        new = self.copy()
+        for panel in new.panels.values():
+            panel.vertices = panel.vertices * factor
+            panel.translation = panel.translation * factor
+            panel.edges = [_replace(e, curve=CircleArc(e.curve.radius * factor, e.curve.large_arc, e.curve.right))
+                           if isinstance(e.curve, CircleArc) else e for e in panel.edges]
+        return new
+
     # -- files ------------------------------------------------------------------
     @classmethod
-    def load(cls, path: str | Path, validate: bool = True) -> "Pattern":
-        from .formats import load_pattern
+    def from_dict(cls, data, name: str = "pattern") -> "Pattern":
+        """A Pattern (cm) from a parsed GarmentCode or NeuralTailor JSON object (PatternError if malformed)."""
+        return cls(**pattern_fields(data, name=name))
 
-        return load_pattern(path, validate=validate)
+    @classmethod
+    def load(cls, path: str | Path, validate: bool = True) -> "Pattern":
+        """Load a GarmentCode or NeuralTailor JSON pattern (dialect detected). Raises
+        PatternError for unreadable or malformed files and, when ``validate`` is true,
+        for invalid geometry or stitches."""
+        data, name = read_pattern_json(path)
+        pattern = cls.from_dict(data, name=name)
+        return pattern.validate() if validate else pattern
+
+    def to_dict(self, format: str = "garmentcode", **kwargs) -> dict:
+        """The JSON object in ``format`` (dwnb.pattern.formats.pattern_to_dict)."""
+        return pattern_to_dict(self, format=format, **kwargs)
 
     def save(self, path: str | Path, format: str = "garmentcode", **kwargs) -> Path:
-        from .formats import save_pattern
-
-        return save_pattern(self, path, format=format, **kwargs)
+        """Write as JSON. The file is written only once the conversion has succeeded
+        (a failed NeuralTailor conversion leaves no partial file)."""
+        return write_pattern_json(self.to_dict(format=format, **kwargs), path)
 
     def summary(self) -> str:
         n_edges = sum(len(p.edges) for p in self.panels.values())
@@ -169,3 +198,18 @@ def _edges_close(a: Panel, b: Panel, atol: float) -> bool:
             if not np.allclose(np.asarray(x, dtype=float), np.asarray(y, dtype=float), rtol=0, atol=atol):
                 return False
     return True
+
+
+def load_pattern(path: str | Path, validate: bool = True) -> Pattern:
+    """``Pattern.load``: a GarmentCode or NeuralTailor JSON pattern file."""
+    return Pattern.load(path, validate=validate)
+
+
+def pattern_from_dict(data, name: str = "pattern") -> Pattern:
+    """``Pattern.from_dict``: a Pattern (cm) from a parsed JSON object."""
+    return Pattern.from_dict(data, name=name)
+
+
+def save_pattern(pattern: Pattern, path: str | Path, format: str = "garmentcode", **kwargs) -> Path:
+    """``pattern.save(path, format)``."""
+    return pattern.save(path, format=format, **kwargs)

@@ -7,9 +7,9 @@ import math
 
 import numpy as np
 
-from .curves import CircleArc, CubicBezier, QuadraticBezier
-from .errors import PatternError
-from .panel import Panel
+from dwnb.pattern.curves import CircleArc, CubicBezier, QuadraticBezier
+from dwnb.pattern.errors import PatternError
+from dwnb.pattern.panel import Panel
 
 __all__ = ["find_problems", "outline_self_intersections"]
 

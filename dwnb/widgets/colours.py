@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..pattern.marks import stitch_colour
+from dwnb.pattern.marks import stitch_colour
 
 __all__ = ["PANEL_PALETTE", "panel_colour", "stitch_colour", "hex_to_rgb"]
 

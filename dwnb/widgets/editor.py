@@ -14,16 +14,16 @@ from html import escape
 import ipywidgets as widgets
 import traitlets
 
-from ..garment import Garment, mesh_pattern
-from ..pattern import Pattern, PatternError
-from ..templates import apply_parameters
-from .export_files import export_design
-from .garment_view import GarmentView
-from .panel_controls import PanelControls
-from .parameter_controls import ParameterControls
-from .pattern_info import edges_table
-from .pattern_view import PatternView
-from .progress import ProgressBar
+from dwnb.mesh.garment import Garment, mesh_pattern
+from dwnb.pattern import Pattern, PatternError
+from dwnb.pattern.templates import apply_parameters
+from dwnb.widgets.export_files import export_design
+from dwnb.widgets.garment_view import GarmentView
+from dwnb.widgets.panel_controls import PanelControls
+from dwnb.widgets.parameter_controls import ParameterControls
+from dwnb.widgets.pattern_info import edges_table
+from dwnb.widgets.pattern_view import PatternView
+from dwnb.widgets.progress import ProgressBar
 
 __all__ = ["PatternEditor"]
 

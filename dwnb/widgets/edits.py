@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..pattern import CircleArc, CubicBezier, Panel, PatternError, QuadraticBezier, Straight
+from dwnb.pattern import CircleArc, CubicBezier, Panel, PatternError, QuadraticBezier, Straight
 
 __all__ = ["PanelEdit", "set_bulge", "scale_panel", "move_vertex", "edge_bulge"]
 

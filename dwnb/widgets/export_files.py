@@ -4,10 +4,10 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from ..garment import Garment
-from ..pattern import Pattern
-from ..pattern.exports import export_pattern
-from ..pattern.formats import save_pattern
+from dwnb.mesh.garment import Garment
+from dwnb.pattern import Pattern
+from dwnb.pattern.exports import export_pattern
+from dwnb.pattern import save_pattern
 
 __all__ = ["export_design", "file_stem"]
 

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..garment import Garment
-from .colours import hex_to_rgb, panel_colour, stitch_colour
-from .mesh_data import LineData, MeshData
-from .mesh_view import MeshView
-from .show import show
+from dwnb.mesh.garment import Garment
+from dwnb.widgets.colours import hex_to_rgb, panel_colour, stitch_colour
+from dwnb.widgets.mesh_data import LineData, MeshData
+from dwnb.widgets.mesh_view import MeshView
+from dwnb.widgets.show import show
 
 __all__ = ["GarmentView", "garment_mesh", "stitch_lines"]
 

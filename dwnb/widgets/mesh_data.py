@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .colours import hex_to_rgb
+from dwnb.widgets.colours import hex_to_rgb
 
 __all__ = ["MeshData", "LineData", "vertex_normals", "bounding_sphere"]
 

@@ -18,8 +18,8 @@ import ipywidgets as widgets
 import numpy as np
 import pythreejs as three
 
-from .mesh_data import LineData, MeshData, bounding_sphere, vertex_normals
-from .view_camera import frame_sphere, look_at_quaternion
+from dwnb.widgets.mesh_data import LineData, MeshData, bounding_sphere, vertex_normals
+from dwnb.widgets.view_camera import frame_sphere, look_at_quaternion
 
 __all__ = ["MeshView", "mesh_geometry", "line_geometry"]
 

@@ -7,8 +7,8 @@ from typing import Callable
 
 import ipywidgets as widgets
 
-from ..pattern import Pattern
-from .edits import PanelEdit, edge_bulge
+from dwnb.pattern import Pattern
+from dwnb.widgets.edits import PanelEdit, edge_bulge
 
 __all__ = ["PanelControls"]
 

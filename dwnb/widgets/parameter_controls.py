@@ -13,7 +13,7 @@ from typing import Callable
 
 import ipywidgets as widgets
 
-from ..pattern import Pattern
+from dwnb.pattern import Pattern
 
 __all__ = ["ParameterControls", "is_template"]
 

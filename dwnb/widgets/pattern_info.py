@@ -7,10 +7,10 @@ from __future__ import annotations
 
 from html import escape
 
-from ..pattern import CircleArc, CubicBezier, Pattern, QuadraticBezier
-from ..pattern.marks import stitch_label, stitches_by_edge
-from ..pattern.stitch import EdgeRef
-from .colours import panel_colour, stitch_colour
+from dwnb.pattern import CircleArc, CubicBezier, Pattern, QuadraticBezier
+from dwnb.pattern.marks import stitch_label, stitches_by_edge
+from dwnb.pattern.stitch import EdgeRef
+from dwnb.widgets.colours import panel_colour, stitch_colour
 
 __all__ = ["panels_table", "edges_table", "stitches_table", "pattern_info"]
 

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
-from ..pattern import Pattern
-from ..pattern.export_svg import pattern_to_svg
-from .colours import panel_colour
+from dwnb.pattern import Pattern
+from dwnb.pattern.export_svg import pattern_to_svg
+from dwnb.widgets.colours import panel_colour
 
 __all__ = ["pattern_markup", "SVG_NS"]
 

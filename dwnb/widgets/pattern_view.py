@@ -3,10 +3,10 @@ from __future__ import annotations
 
 import ipywidgets as widgets
 
-from ..pattern import Pattern
-from .pattern_info import pattern_info
-from .pattern_svg import pattern_markup
-from .show import show
+from dwnb.pattern import Pattern
+from dwnb.widgets.pattern_info import pattern_info
+from dwnb.widgets.pattern_svg import pattern_markup
+from dwnb.widgets.show import show
 
 __all__ = ["PatternView"]
 

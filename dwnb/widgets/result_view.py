@@ -13,17 +13,17 @@ import html
 import ipywidgets as widgets
 import numpy as np
 
-from ..body import Body
-from ..drape import DrapeResult
-from ..pipeline import PipelineResult
-from .colours import panel_colour, hex_to_rgb
-from .image_view import ImageView
-from .mesh_data import MeshData
-from .mesh_view import MeshView
-from .pattern_view import PatternView
-from .progress import ProgressBar
-from .show import show
-from .stage_view import StageView
+from dwnb.body import Body
+from dwnb.drape import DrapeResult
+from dwnb.pipeline import PipelineResult
+from dwnb.widgets.colours import panel_colour, hex_to_rgb
+from dwnb.widgets.image_view import ImageView
+from dwnb.widgets.mesh_data import MeshData
+from dwnb.widgets.mesh_view import MeshView
+from dwnb.widgets.pattern_view import PatternView
+from dwnb.widgets.progress import ProgressBar
+from dwnb.widgets.show import show
+from dwnb.widgets.stage_view import StageView
 
 __all__ = ["BodyView", "DrapeView", "PipelineView", "body_mesh", "drape_meshes", "mask_overlay"]
 
@@ -103,7 +103,7 @@ class PipelineView(StageView):
     def __init__(self, result: PipelineResult, width: int = 560):
         if not isinstance(result, PipelineResult):
             raise TypeError(f"result: expected a PipelineResult, got {type(result).__name__}")
-        from ..pose import draw_landmarks
+        from dwnb.body.estimate import draw_landmarks
 
         self.result = result
         p = result.prediction
@@ -138,7 +138,7 @@ class _EditPage(widgets.VBox):
     """The predicted pattern in the editor, and a button that drapes the edit on the fitted body."""
 
     def __init__(self, result: PipelineResult):
-        from .editor import PatternEditor
+        from dwnb.widgets.editor import PatternEditor
 
         self.result = result
         self.editor = PatternEditor(result.pattern, max_edge=4.0, mesh=True)
@@ -151,7 +151,7 @@ class _EditPage(widgets.VBox):
         super().__init__([self.editor, widgets.HBox([self.drape_button, self.progress]), self.status, self.output])
 
     def drape(self):
-        from ..drape import DrapeConfig, DrapeError, drape
+        from dwnb.drape import DrapeConfig, DrapeError, drape
 
         if self.editor.garment is None:
             self.status.value = "<b>mesh the pattern first</b>"

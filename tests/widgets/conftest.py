@@ -7,7 +7,7 @@ pytest.importorskip("ipywidgets")
 pytest.importorskip("pythreejs")
 
 import dwnb  # noqa: E402
-from dwnb.templates import load_template  # noqa: E402
+from dwnb.pattern.templates import load_template  # noqa: E402
 
 
 @pytest.fixture(scope="module")

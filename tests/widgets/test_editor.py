@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import dwnb
-from dwnb.templates import apply_parameters
+from dwnb.pattern.templates import apply_parameters
 from dwnb.widgets import GarmentView, PatternEditor
 
 from conftest import PACKAGE_PATTERNS

@@ -4,7 +4,7 @@ from __future__ import annotations
 import pytest
 
 from dwnb.pattern.marks import stitch_colour, stitch_label
-from dwnb.templates import load_template
+from dwnb.pattern.templates import load_template
 from dwnb.widgets import PatternView
 from dwnb.widgets.colours import panel_colour
 from dwnb.widgets.edits import scale_panel

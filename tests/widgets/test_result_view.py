@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import dwnb
-from dwnb.model.retrieval import DEFAULT_INDEX
+from dwnb.predict.retrieval import DEFAULT_INDEX
 from dwnb.widgets import BodyView, DrapeView, MeshView, PipelineView, show
 
 DEMO = DEFAULT_INDEX.parent.parent / "demo" / "person.png"

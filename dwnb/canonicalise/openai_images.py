@@ -12,10 +12,10 @@ import time
 
 import numpy as np
 
-from ..image import from_image_bytes, to_png_bytes
-from ..stages import CanonicalImage
-from .client import VLMError, multipart, parse_json, post
-from .prompt import CANONICAL_PROMPT
+from dwnb.image import from_image_bytes, to_png_bytes
+from dwnb.stages import CanonicalImage, PoseEstimate
+from dwnb.canonicalise.client import VLMError, multipart, parse_json, post
+from dwnb.canonicalise.prompt import CANONICAL_PROMPT
 
 DEFAULT_MODEL = "gpt-image-1"
 DEFAULT_BASE_URL = "https://api.openai.com/v1"
@@ -43,7 +43,8 @@ class OpenAICanonicaliser:
     def __repr__(self) -> str:  # never shows the key
         return f"OpenAICanonicaliser(model={self.model!r}, base_url={self.base_url!r})"
 
-    def __call__(self, image: np.ndarray) -> CanonicalImage:
+    def __call__(self, image: np.ndarray, pose: PoseEstimate | None = None) -> CanonicalImage:
+        """The model's redrawing of `image` (the pose estimate is not needed: the model sees the person)."""
         start = time.perf_counter()
         body, content_type = multipart(
             {"model": self.model, "prompt": self.prompt, "n": "1", "size": self.size},

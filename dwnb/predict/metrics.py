@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..pattern import Pattern
+from dwnb.pattern import Pattern
 
 __all__ = ["outline_points", "panel_shape_l2", "match_panels", "evaluate_patterns", "PatternMetrics",
            "chamfer_distance", "rotation_quaternion"]

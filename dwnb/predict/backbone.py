@@ -16,7 +16,12 @@ import contextlib
 import io
 from functools import lru_cache
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    import torch
 from PIL import Image
 
 __all__ = ["ImageEncoder", "letterbox", "INPUT_SIZE", "FEATURE_DIM"]

@@ -23,10 +23,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .body import Body, Pose, Shape
-from .body.poses import JOINTS, named_pose
-from .camera import Camera
-from .pose import COCO_FROM_MEDIAPIPE, PoseEstimate, estimate_pose
+from dwnb.body import Body, Pose, Shape
+from dwnb.body.poses import JOINTS, named_pose
+from dwnb.core.camera import Camera
+from dwnb.body.estimate import COCO_FROM_MEDIAPIPE, PoseEstimate, estimate_pose
 
 __all__ = ["BodyFit", "FitSettings", "fit_body", "JOINT_LIMITS_DEG"]
 
@@ -145,7 +145,7 @@ def _fit(image_or_estimate, model, shape, settings: FitSettings, image_size) -> 
     import roma
     import torch
 
-    from .body.anny_model import default_model
+    from dwnb.body.anny_model import default_model
 
     start = time.perf_counter()
     estimate = image_or_estimate if isinstance(image_or_estimate, PoseEstimate) else estimate_pose(image_or_estimate)
@@ -292,7 +292,7 @@ def _limb_init(model, phen, floor, names, world_body, vis, prior) -> np.ndarray:
     the plane the landmarks show. Limbs with a landmark of visibility < 0.5 keep the prior."""
     import torch
 
-    from .body.rotations import matrix_to_rotvec
+    from dwnb.body.rotations import matrix_to_rotvec
 
     with torch.no_grad():
         t_pose = model.body(model.as_shape(Shape.from_array(phen[0].numpy())), Pose.identity())

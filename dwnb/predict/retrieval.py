@@ -20,7 +20,7 @@ What is compared (docs/predict.md):
 The distance is a weighted sum of cosine distances (photo terms take the nearest of
 a sample's views) and the Euclidean distance of the standardised skeleton features.
 The index is a safetensors file (arrays) with a JSON sidecar (ids, classes,
-patterns, body measurements), built by ``python -m dwnb.model.retrieval build``.
+patterns, body measurements), built by ``dwnb index build``.
 """
 from __future__ import annotations
 
@@ -31,8 +31,11 @@ from pathlib import Path
 
 import numpy as np
 
+from dwnb.body import Body
+from dwnb.stages import PatternPrediction, PredictInput
+
 __all__ = ["RetrievalIndex", "RetrievalPredictor", "skeleton_features", "garment_crop", "silhouette",
-           "landmarks_from_body", "build_index", "DEFAULT_INDEX", "SKELETON_FEATURES", "scale_pattern"]
+           "landmarks_from_body", "build_index", "DEFAULT_INDEX", "SKELETON_FEATURES"]
 
 DEFAULT_INDEX = Path(__file__).resolve().parent.parent / "data" / "retrieval" / "index.safetensors"
 
@@ -126,7 +129,7 @@ def landmarks_from_body(body, camera) -> np.ndarray:
     the body's COCO keypoints (landmarks anny has no keypoint for stay at the nearest
     one it has: inner and outer eye corners at the eye, mouth at the nose, hand points
     at the wrist)."""
-    from ..pose import COCO_FROM_MEDIAPIPE
+    from dwnb.body.estimate import COCO_FROM_MEDIAPIPE
 
     uv, _ = camera.project(body.keypoints)
     by_index = {COCO_FROM_MEDIAPIPE[n]: uv[k] for k, n in enumerate(body.keypoint_names) if n in COCO_FROM_MEDIAPIPE}
@@ -134,24 +137,6 @@ def landmarks_from_body(body, camera) -> np.ndarray:
     fallback = {1: 2, 3: 2, 4: 5, 6: 5, 9: 0, 10: 0, 17: 15, 19: 15, 21: 15, 18: 16, 20: 16, 22: 16}
     for i in range(33):
         out[i] = by_index[i] if i in by_index else by_index[fallback[i]]
-    return out
-
-
-def scale_pattern(pattern, factor: float):
-    """A copy of ``pattern`` with every length times ``factor`` (panel outlines, curve
-    radii, translations): seams keep matching, as a uniform scale keeps every ratio."""
-    from ..pattern.formats import pattern_from_dict, pattern_to_dict
-
-    data = pattern_to_dict(pattern)
-    for panel in data["pattern"]["panels"].values():
-        panel["vertices"] = [[x * factor, y * factor] for x, y in panel["vertices"]]
-        panel["translation"] = [v * factor for v in panel["translation"]]
-        for e in panel["edges"]:
-            c = e.get("curvature")
-            if isinstance(c, dict) and c.get("type") == "circle":
-                c["params"][0] *= factor
-    out = pattern_from_dict(data, name=pattern.name)
-    out.properties.update({k: v for k, v in pattern.properties.items() if k == "design_frame"})
     return out
 
 
@@ -206,7 +191,7 @@ class RetrievalIndex:
         side = path.with_suffix(".json")
         if not path.is_file() or not side.is_file():
             raise FileNotFoundError(f"retrieval index: {path} (and its {side.name}) not found; build one with "
-                                    "`python -m dwnb.model.retrieval build DATASET_DIR --out PATH`")
+                                    "`dwnb index build DATASET_DIR --out PATH`")
         arrays = load_file(str(path))
         meta = json.loads(side.read_text())
         kw = {n: arrays[n].astype(np.float32) if arrays[n].dtype == np.float16 else arrays[n] for n in cls._ARRAYS}
@@ -226,7 +211,7 @@ class RetrievalIndex:
 
 class _Embedder:
     def __init__(self):
-        from .backbone import ImageEncoder
+        from dwnb.predict.backbone import ImageEncoder
 
         self.encoder = ImageEncoder()
 
@@ -239,8 +224,8 @@ def build_index(dataset_dir, split: str = "train", progress=None, max_views: int
     """An index over the finished samples of ``split`` in a dataset made by the ``draped`` worker."""
     from PIL import Image
 
-    from ..body import Shape, make_body, measure, named_pose
-    from ..dataset.generate import finished_samples
+    from dwnb.body import Shape, make_body, measure, named_pose
+    from dwnb.dataset.generate import finished_samples
 
     root = Path(dataset_dir)
     rows = [r for r in finished_samples(root) if r.get("split") == split]
@@ -305,22 +290,9 @@ def build_index(dataset_dir, split: str = "train", progress=None, max_views: int
 
 
 def _camera(d):
-    from ..camera import Camera
+    from dwnb.core.camera import Camera
 
     return Camera(np.array(d["K"]), np.array(d["R"]), np.array(d["t"]), int(d["width"]), int(d["height"]))
-
-
-@dataclass(frozen=True, eq=False)
-class Query:
-    """What the predictor compares: a canonical image and/or a photo, each with its
-    garment mask and 2D landmarks (33, 2) in its own pixels. Either may be None."""
-
-    canonical: np.ndarray | None = None
-    canonical_mask: np.ndarray | None = None
-    canonical_landmarks: np.ndarray | None = None
-    photo: np.ndarray | None = None
-    photo_mask: np.ndarray | None = None
-    photo_landmarks: np.ndarray | None = None
 
 
 class RetrievalPredictor:
@@ -342,7 +314,7 @@ class RetrievalPredictor:
             self._emb = _Embedder()
         return self._emb.pair(image, mask)
 
-    def distances(self, query: Query) -> tuple[np.ndarray, dict]:
+    def distances(self, query: PredictInput) -> tuple[np.ndarray, dict]:
         """(#samples,) distances to every reference sample, and each term's array."""
         ix, w = self.index, self.weights
         terms = {}
@@ -370,9 +342,8 @@ class RetrievalPredictor:
         total = sum(w[k] * v for k, v in terms.items())
         return total, terms
 
-    def __call__(self, query: Query, body=None):
-        from ..pattern.formats import pattern_from_dict
-        from ..stages import PatternPrediction
+    def __call__(self, query: PredictInput, body: Body | None = None) -> PatternPrediction:
+        from dwnb.pattern import pattern_from_dict
 
         t0 = time.perf_counter()
         d, terms = self.distances(query)
@@ -381,13 +352,13 @@ class RetrievalPredictor:
         pattern = pattern_from_dict(self.index.patterns[best], name=self.index.sample_ids[best])
         factor = 1.0
         if body is not None:
-            from ..body import measure
+            from dwnb.body import measure
 
             m = measure(body.shape)
             ratio_h = m.height / float(self.index.heights_cm[best])
             ratio_g = (m.bust + m.waist + m.hips) / 3 / float(self.index.girths_cm[best])
             factor = float(np.clip(np.sqrt(ratio_h * ratio_g), 0.8, 1.25))
-            pattern = scale_pattern(pattern, factor)
+            pattern = pattern.scaled(factor)
         pattern.name = f"retrieved_{self.index.sample_ids[best]}"
         neighbours = tuple({"sample_id": self.index.sample_ids[i], "class": self.index.classes[i],
                             "distance": float(d[i])} for i in order)
@@ -397,28 +368,3 @@ class RetrievalPredictor:
             info={"terms": {k: float(v[best]) for k, v in terms.items()}, "index_samples": len(self.index),
                   "seconds": time.perf_counter() - t0,
                   "note": "retrieval baseline: the nearest training-split sample's pattern, not a learned prediction"})
-
-
-def main(argv=None) -> int:
-    import argparse
-
-    ap = argparse.ArgumentParser(prog="python -m dwnb.model.retrieval", description="build the retrieval index")
-    sub = ap.add_subparsers(dest="cmd", required=True)
-    b = sub.add_parser("build", help="index the train split of a dataset made by the 'draped' worker")
-    b.add_argument("dataset")
-    b.add_argument("--out", default=str(DEFAULT_INDEX))
-    b.add_argument("--split", default="train")
-    args = ap.parse_args(argv)
-    import sys
-
-    def bar(done, total):
-        print(f"\rindexing {done}/{total}", end="\n" if done == total else "", file=sys.stderr, flush=True)
-
-    index = build_index(args.dataset, split=args.split, progress=bar)
-    path = index.save(args.out)
-    print(f"{path}: {len(index)} samples of {len(set(index.classes))} classes")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

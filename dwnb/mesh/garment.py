@@ -14,13 +14,13 @@ from typing import Callable
 
 import numpy as np
 
-from . import _core
-from .pattern import Pattern, PatternError
-from .sampling import edge_fractions
+from dwnb import _core
+from dwnb.pattern import Pattern, PatternError
+from dwnb.mesh.sampling import edge_fractions
+from dwnb.units import CM
 
 __all__ = ["Garment", "MeshQuality", "mesh_pattern", "triangle_angles"]
 
-CM = 0.01  # metres per centimetre: the one unit conversion, at this boundary
 
 
 @dataclass(frozen=True)

@@ -34,12 +34,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .pattern import Pattern, PatternError, load_pattern
+from dwnb.pattern import Pattern, PatternError, load_pattern
 
 __all__ = ["TEMPLATE_CLASSES", "load_template", "apply_parameters", "sample_parameters", "sample_design",
            "DesignSample", "SamplingReport", "sample_designs", "seam_ratio_drift"]
 
-DATA = Path(__file__).resolve().parent / "data" / "patterns" / "neuraltailor"
+DATA = Path(__file__).resolve().parent.parent / "data" / "patterns" / "neuraltailor"
 
 #: The 12 classes of the NeuralTailor test split, with their template files.
 TEMPLATE_CLASSES: dict[str, str] = {
@@ -113,7 +113,7 @@ def _projected_length(panel, item) -> float:
 
 
 def _curve(panel, edge_id: int, value) -> None:
-    from .pattern import QuadraticBezier
+    from dwnb.pattern import QuadraticBezier
 
     edge = panel.edges[edge_id]
     if not isinstance(edge.curve, QuadraticBezier):

@@ -14,12 +14,12 @@ additive CCD keeps collision-free. Vocabulary, defaults and formulas: docs/cloth
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
-from typing import Callable, Optional, Sequence
+from typing import Callable, Optional
 
 import numpy as np
 
-from . import _core
-from .proximity import as_points as _points
+from dwnb import _core
+from dwnb.core.proximity import as_points as _points
 
 __all__ = [
     "ClothMaterial",
@@ -229,7 +229,7 @@ def first_intersection(vertices, faces, obstacles=None, self_intersections: bool
     OV, OF = _merge_obstacles(obstacles)
     rep = None
     if seams is not None and len(seams):
-        from .topology import weld_map
+        from dwnb.mesh.topology import weld_map
 
         rep = np.ascontiguousarray(weld_map(len(V), _indices(seams, "seams", 2)), dtype=np.int64)
     a, b = _c.find_intersection(V, F, OV, OF, self_intersections, rep)
@@ -400,7 +400,7 @@ def skin_carry(cloth_vertices, obstacle_vertices, obstacle_faces, obstacle_targe
     than it is now (a vertex caught between two parts closing on it). This is the
     garment skinned to the body by proximity: a hint for ``ClothSolver.step(carry=...)``,
     which checks it with CCD like any motion."""
-    from .proximity import closest_points
+    from dwnb.core.proximity import closest_points
 
     x = _points(cloth_vertices, "cloth_vertices")
     V0 = _points(obstacle_vertices, "obstacle_vertices")

@@ -1,147 +1,17 @@
-"""Canonicalise offline: the canonical view, and a pose-driven warp of a photo into it.
-
-The canonical view (docs/canonical.md) is the project's one definition of "the
-person front-facing in a T-pose": `canonical_camera(body)` frames the T-posed
-body from the front with a long lens, its height spanning CANONICAL_HEIGHT_FRACTION
-of a square image. The dataset generator renders its canonical views through it
-and `OfflineCanonicaliser` warps photos onto it, so both land on the same layout.
-
-`OfflineCanonicaliser` needs no generative model: it estimates the pose with
-mediapipe, builds the person's own skeleton re-posed into the canonical T-pose,
-and moves each body part (torso, head, upper arms, forearms, hands, thighs,
-shins, feet) by the affine map taking its source bone to its target bone,
-blended across joints. It redraws no occluded or unseen surface: what the photo
-does not show stays missing (or is filled from its surroundings), unlike a VLM.
-"""
+"""The offline canonicaliser's warp: each body part (torso, head, upper arms, forearms,
+hands, thighs, shins, feet) moved by the affine map taking its source bone to its
+target bone in the canonical view, blended across joints (docs/canonical.md)."""
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
-from .camera import Camera
-from .stages import CanonicalImage
+from dwnb.canonicalise.view import CANONICAL_HEIGHT_FRACTION, _default_t_body, canonical_camera, canonical_landmarks
+from dwnb.stages import CanonicalImage
 
-__all__ = ["CANONICAL_FOV_DEG", "CANONICAL_HEIGHT_FRACTION", "CANONICAL_BACKGROUND", "canonical_camera",
-           "canonical_landmarks", "CanonicalWarp", "OfflineCanonicaliser", "warp_mask", "canonical_t_body"]
-
-CANONICAL_FOV_DEG = 12.0            # a long lens: near-orthographic, so the layout hardly depends on depth
-CANONICAL_HEIGHT_FRACTION = 0.85    # of the image side: room for the arms' span (about the height) and a margin
-CANONICAL_BACKGROUND = (235, 235, 235)  # light grey, the plain background the VLM prompt asks for too
-
-
-# --- the canonical view ----------------------------------------------------------
-def _is_t_pose(body) -> bool:
-    return bool(np.abs(body.pose.rotvecs).max() < 1e-9)
-
-
-def canonical_t_body(body=None):
-    """The T-posed version of `body` (a dwnb Body of any pose; None: the default
-    anny body). A Body already in the T-pose is returned as is; another anny body
-    is re-posed with the default model, keeping its shape."""
-    if body is None:
-        return _default_t_body()
-    if _is_t_pose(body):
-        return body
-    if not str(body.model).startswith("anny"):
-        raise ValueError(f"body: re-posing a {body.model!r} body into the T-pose is not supported; "
-                         "pass it already in the T-pose")
-    from .body import default_model
-
-    return default_model().body(body.shape, "t_pose")
-
-
-@lru_cache(maxsize=1)
-def _default_t_body():
-    from .body import default_model
-
-    return default_model().body(None, "t_pose")
-
-
-def canonical_camera(body=None, size: int = 512) -> Camera:
-    """THE canonical view of `body` (a dwnb Body, any pose; None: the default anny
-    body), a size x size image.
-
-    The camera looks along -z at the body's front (from +z, y up, so the body's
-    left is on the image's right) with a vertical field of view of
-    CANONICAL_FOV_DEG (12 degrees: about 9.5 m away for a 1.70 m person, nearly
-    orthographic). Its optical axis passes through the centre of the bounding box
-    of the body's vertices **in the T-pose**, and its distance makes that box's
-    height span CANONICAL_HEIGHT_FRACTION (0.85) of the image at the depth of the
-    box's centre. It depends on nothing but that box, so a body always gets the
-    same view whatever its pose."""
-    if not isinstance(size, (int, np.integer)) or size < 16:
-        raise ValueError(f"size: expected an image side of at least 16 pixels, got {size!r}")
-    V = canonical_t_body(body).vertices
-    lo, hi = V.min(0), V.max(0)
-    centre = 0.5 * (lo + hi)
-    height = float(hi[1] - lo[1])
-    # fy * height / distance = fraction * size with fy = (size / 2) / tan(fov / 2)
-    distance = height / (2 * CANONICAL_HEIGHT_FRACTION * np.tan(np.radians(CANONICAL_FOV_DEG) / 2))
-    return Camera.look_at(centre + [0.0, 0.0, distance], centre, (0.0, 1.0, 0.0), CANONICAL_FOV_DEG, int(size),
-                          int(size))
-
-
-def _hand_points(body, side: str) -> np.ndarray:
-    """(3, 3) world points of mediapipe's pinky, index and thumb landmarks of one
-    T-posed hand: knuckles on the hand's axis beyond the wrist (the palm faces
-    down in anny's T-pose, so in a front view they line up along the arm)."""
-    wrist, elbow = body.joint(f"{side}_wrist"), body.joint(f"{side}_elbow")
-    axis = (wrist - elbow) / np.linalg.norm(wrist - elbow)
-    rel = body.vertices - wrist
-    along = rel @ axis
-    radial = np.linalg.norm(rel - along[:, None] * axis, axis=1)
-    hand = (along > 0) & (radial < 0.08)
-    length = float(along[hand].max()) if hand.any() else 0.18
-    down = np.array([0.0, -1.0, 0.0])
-    pinky = wrist + _HAND["pinky"][0] * length * axis + _HAND["pinky"][1] * length * down
-    index = wrist + _HAND["index"][0] * length * axis + _HAND["index"][1] * length * down
-    thumb = wrist + _HAND["thumb"][0] * length * axis + _HAND["thumb"][1] * length * down
-    return np.array([pinky, index, thumb])
-
-
-# (along the hand from the wrist, downwards), in hand lengths; checked against mediapipe on renders
-_HAND = {"pinky": (0.45, 0.0), "index": (0.50, 0.0), "thumb": (0.30, 0.08)}
-
-
-def _landmark_points(body) -> np.ndarray:
-    """(33, 3) world positions of mediapipe's landmarks on a T-posed body."""
-    k = {n: body.keypoint(n) for n in body.keypoint_names}
-    P = np.zeros((33, 3))
-    from .pose import COCO_FROM_MEDIAPIPE
-
-    for name, i in COCO_FROM_MEDIAPIPE.items():
-        P[i] = k[name]
-    for side, inner, outer, centre in (("left", 1, 3, 2), ("right", 4, 6, 5)):
-        eye = body.part(f"eye_{side}")[0]
-        half = 0.5 * (eye[:, 0].max() - eye[:, 0].min())
-        sign = 1.0 if side == "left" else -1.0  # the body's left is +x
-        P[inner] = P[centre] - [sign * 0.7 * half, 0, 0]
-        P[outer] = P[centre] + [sign * 0.7 * half, 0, 0]
-    mouth = body.part("mouth")[0]
-    front = mouth[mouth[:, 2] > np.percentile(mouth[:, 2], 60)]
-    y = front[:, 1].mean()
-    z = front[:, 2].max()
-    P[9] = [front[:, 0].max(), y, z]
-    P[10] = [front[:, 0].min(), y, z]
-    for side, first in (("left", 17), ("right", 18)):
-        pinky, index, thumb = _hand_points(body, side)
-        P[first], P[first + 2], P[first + 4] = pinky, index, thumb
-    return P
-
-
-def canonical_landmarks(body=None, size: int = 512) -> np.ndarray:
-    """(33, 2) pixels (u, v): where mediapipe's 33 landmarks (dwnb.pose.LANDMARK_NAMES)
-    of `body` in the T-pose (None: the default anny body) fall in its canonical view,
-    canonical_camera(body, size). Landmarks anny has (its COCO keypoints) are
-    projected directly; eye corners and mouth corners come from anny's eye and mouth
-    meshes, the hand landmarks from the hand's length beyond the wrist."""
-    t_body = canonical_t_body(body)
-    uv, _ = canonical_camera(t_body, size).project(_landmark_points(t_body))
-    return uv
-
+__all__ = ["CanonicalWarp", "build_warp", "warp_mask"]
 
 # --- the body parts the warp moves ---------------------------------------------------
 # Landmark indices (dwnb.pose.LANDMARK_NAMES) and three derived points appended after
@@ -253,8 +123,8 @@ _CALIBRATION_SIZE = 512
 def _detected_canonical_landmarks() -> tuple[np.ndarray, np.ndarray]:
     """mediapipe's landmarks (33, 2) and visibility (33,) on a synthetic photo of the
     default body in its canonical view, _CALIBRATION_SIZE pixels square."""
-    from .body.synthetic import synthetic_photo
-    from .pose import estimate_pose
+    from dwnb.body.synthetic import synthetic_photo
+    from dwnb.body.estimate import estimate_pose
 
     body = _default_t_body()
     est = estimate_pose(synthetic_photo(body, canonical_camera(body, _CALIBRATION_SIZE)))
@@ -508,18 +378,18 @@ def _as_warp(warp) -> CanonicalWarp:
     if isinstance(warp, CanonicalWarp):
         return warp
     if isinstance(warp, CanonicalImage):
-        warp = warp.info
-    if isinstance(warp, dict) and isinstance(warp.get("warp"), CanonicalWarp):
-        return warp["warp"]
-    raise ValueError(f"warp: expected a CanonicalWarp, or the CanonicalImage (or its info) of the offline "
-                     f"canonicaliser, got {type(warp).__name__}")
+        if warp.warp is None:
+            raise ValueError(f"warp: this CanonicalImage ({warp.method}) has no warp: a generated image is "
+                             f"segmented afresh")
+        return warp.warp
+    raise ValueError(f"warp: expected a CanonicalWarp, or the CanonicalImage of the offline canonicaliser, "
+                     f"got {type(warp).__name__}")
 
 
 def warp_mask(mask, warp) -> np.ndarray:
     """(size, size) bool: a mask of the photo, (H, W) bool or float in [0, 1] (e.g. a
     garment's), carried to the canonical view with the same per-part warp as the
-    image. `warp`: a CanonicalWarp, or the offline canonicaliser's CanonicalImage or
-    its info. Pixels where the photo shows another part in front are filled from
+    image. `warp`: a CanonicalWarp, or the offline canonicaliser's CanonicalImage. Pixels where the photo shows another part in front are filled from
     the mask around them."""
     import cv2
 
@@ -537,86 +407,3 @@ def warp_mask(mask, warp) -> np.ndarray:
     return out > 0.5
 
 
-def _check_image(image) -> np.ndarray:
-    from .image import MIN_SIDE
-
-    if not isinstance(image, np.ndarray):
-        raise ValueError(f"image: expected an (H, W, 3) uint8 numpy array, got {type(image).__name__} "
-                         "(dwnb.image.load_image reads files)")
-    if image.ndim != 3 or image.shape[2] != 3:
-        raise ValueError(f"image: expected an (H, W, 3) uint8 RGB array, got shape {image.shape}")
-    if image.dtype != np.uint8:
-        raise ValueError(f"image: expected dtype uint8, got {image.dtype} (dwnb.image.load_image converts)")
-    if min(image.shape[:2]) < MIN_SIDE:
-        raise ValueError(f"image: {image.shape[1]}x{image.shape[0]} px is too small "
-                         f"(at least {MIN_SIDE} px on each side)")
-    return np.ascontiguousarray(image)
-
-
-class OfflineCanonicaliser:
-    """Warps the person in a photo into the canonical view (canonical_camera's
-    framing) by a per-part, pose-driven warp; no generative model, no network.
-
-    size: the canonical image's side in pixels; min_visibility: landmarks below it
-    count as unseen (their limb takes the default body's length and claims no
-    pixels); blend: the width of the blend across joints, in part radii;
-    background: RGB of the plain background."""
-
-    name = "offline"
-
-    def __init__(self, size: int = 512, min_visibility: float = 0.5, blend: float = 0.5,
-                 background=CANONICAL_BACKGROUND):
-        if not isinstance(size, (int, np.integer)) or size < 64:
-            raise ValueError(f"size: expected an image side of at least 64 pixels, got {size!r}")
-        if not 0.0 <= min_visibility <= 1.0:
-            raise ValueError(f"min_visibility: expected a value in [0, 1], got {min_visibility!r}")
-        if not blend > 0:
-            raise ValueError(f"blend: expected a positive width, got {blend!r}")
-        bg = np.asarray(background)
-        if bg.shape != (3,) or bg.min() < 0 or bg.max() > 255:
-            raise ValueError(f"background: expected an RGB triple in 0..255, got {background!r}")
-        self.size, self.min_visibility, self.blend = int(size), float(min_visibility), float(blend)
-        self.background = tuple(int(c) for c in bg)
-
-    def __repr__(self) -> str:
-        return f"OfflineCanonicaliser(size={self.size}, min_visibility={self.min_visibility}, blend={self.blend})"
-
-    def __call__(self, image: np.ndarray, pose=None) -> CanonicalImage:
-        """The CanonicalImage of `image` (H, W, 3) uint8. `pose`: the photo's
-        PoseEstimate if already known (else estimated here; ValueError when the
-        photo shows nobody). info holds the CanonicalWarp ("warp", for warp_mask),
-        the source and target landmarks, their visibility and timings in seconds."""
-        import cv2
-
-        from .pose import PoseEstimate, estimate_pose
-
-        rgb = _check_image(image)
-        start = time.perf_counter()
-        if pose is None:
-            pose = estimate_pose(rgb)
-        elif not isinstance(pose, PoseEstimate):
-            raise ValueError(f"pose: expected a dwnb.pose.PoseEstimate, got {type(pose).__name__}")
-        elif (pose.width, pose.height) != (rgb.shape[1], rgb.shape[0]):
-            raise ValueError(f"pose: estimated on a {pose.width}x{pose.height} image, the image is "
-                             f"{rgb.shape[1]}x{rgb.shape[0]}")
-        t_pose = time.perf_counter()
-        warp = build_warp(pose.landmarks, pose.visibility, rgb.shape[:2], self.size, self.min_visibility,
-                          self.blend)
-        t_warp = time.perf_counter()
-        colour = cv2.remap(rgb, warp.map_x, warp.map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-        person = np.asarray(pose.mask, dtype=np.float32)
-        alpha = cv2.remap(person, warp.map_x, warp.map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
-                          borderValue=0)
-        alpha = np.where(warp.valid, alpha, 0.0)
-        if warp.occluded.any():
-            colour = cv2.inpaint(colour, warp.occluded.astype(np.uint8), 5, cv2.INPAINT_TELEA)
-            alpha = np.where(warp.occluded, 1.0, alpha)
-        a = np.clip(alpha, 0, 1)[..., None]
-        out = np.round(a * colour + (1 - a) * np.array(self.background, np.float32)).astype(np.uint8)
-        t_end = time.perf_counter()
-        info = {"warp": warp, "source_landmarks": warp.source_landmarks, "target_landmarks": warp.target_landmarks,
-                "visibility": warp.visibility, "trusted_parts": [n for n, t in zip(PART_NAMES, warp.trusted) if t],
-                "size": self.size,
-                "seconds": {"pose": round(t_pose - start, 4), "warp": round(t_warp - t_pose, 4),
-                            "resample": round(t_end - t_warp, 4), "total": round(t_end - start, 4)}}
-        return CanonicalImage(out, self.name, None, info)

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from .pattern import Pattern
+from dwnb.pattern import Pattern
 
 __all__ = ["edge_fractions"]
 

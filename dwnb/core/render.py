@@ -18,9 +18,9 @@ from typing import Sequence
 
 import numpy as np
 
-from . import _core
-from .camera import Camera
-from .proximity import as_mesh, as_points
+from dwnb import _core
+from dwnb.core.camera import Camera
+from dwnb.core.proximity import as_mesh, as_points
 
 __all__ = ["RenderMesh", "Light", "RenderResult", "render", "default_lights"]
 

@@ -12,34 +12,15 @@ stays.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
+
+from dwnb.stages import PoseEstimate, Segmentation
 
 __all__ = ["Segmentation", "segment", "mask_iou"]
 
 _FACE = (0, 1, 2, 3, 4, 5, 6, 9, 10)   # nose, eyes, mouth landmarks
 _HANDS = (15, 16, 17, 18, 19, 20, 21, 22)
 _LOWER_SPLIT_COLOUR = 18.0             # Lab distance above which top and bottom count as two garments
-
-
-@dataclass(frozen=True, eq=False)
-class Segmentation:
-    """Masks of one image, all (H, W) bool.
-
-    person    the whole person;   garment   everything worn (person minus skin, head, feet)
-    upper     the upper garment;  lower     the lower garment (both empty parts of one garment
-              when ``split`` is False, e.g. a dress: then ``upper`` is the whole garment)
-    method    which segmenter made them
-    """
-
-    person: np.ndarray
-    garment: np.ndarray
-    upper: np.ndarray
-    lower: np.ndarray
-    split: bool
-    method: str = "grabcut+skin"
-    info: dict = field(default_factory=dict)
 
 
 def mask_iou(a: np.ndarray, b: np.ndarray) -> float:
@@ -79,7 +60,7 @@ def _lab(image: np.ndarray) -> np.ndarray:
     return lab
 
 
-def segment(image: np.ndarray, pose) -> Segmentation:
+def segment(image: np.ndarray, pose: PoseEstimate) -> Segmentation:
     """Garment masks of ``image`` (H, W, 3) uint8 given its PoseEstimate ``pose``."""
     h, w = image.shape[:2]
     if pose.mask.shape != (h, w):

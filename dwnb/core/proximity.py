@@ -16,7 +16,7 @@ from typing import Sequence, Union
 
 import numpy as np
 
-from . import _core
+from dwnb import _core
 
 __all__ = [
     "ClosestPoints",

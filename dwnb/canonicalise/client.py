@@ -11,7 +11,7 @@ import urllib.request
 import uuid
 from dataclasses import dataclass
 
-log = logging.getLogger("dwnb.vlm")
+log = logging.getLogger("dwnb.canonicalise")
 
 RETRY_STATUSES = {408, 429, 500, 502, 503, 504}
 

@@ -13,10 +13,10 @@ import time
 
 import numpy as np
 
-from ..image import from_image_bytes, to_png_bytes
-from ..stages import CanonicalImage
-from .client import VLMError, parse_json, post
-from .prompt import CANONICAL_PROMPT
+from dwnb.image import from_image_bytes, to_png_bytes
+from dwnb.stages import CanonicalImage, PoseEstimate
+from dwnb.canonicalise.client import VLMError, parse_json, post
+from dwnb.canonicalise.prompt import CANONICAL_PROMPT
 
 DEFAULT_MODEL = "gemini-2.5-flash-image"
 DEFAULT_BASE_URL = "https://generativelanguage.googleapis.com"
@@ -41,7 +41,8 @@ class GeminiCanonicaliser:
     def __repr__(self) -> str:  # never shows the key
         return f"GeminiCanonicaliser(model={self.model!r}, base_url={self.base_url!r})"
 
-    def __call__(self, image: np.ndarray) -> CanonicalImage:
+    def __call__(self, image: np.ndarray, pose: PoseEstimate | None = None) -> CanonicalImage:
+        """The model's redrawing of `image` (the pose estimate is not needed: the model sees the person)."""
         start = time.perf_counter()
         body = json.dumps({
             "contents": [{"role": "user", "parts": [
