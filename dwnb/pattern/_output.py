@@ -6,7 +6,7 @@ from pathlib import Path
 __all__ = ["output_path"]
 
 
-def output_path(path) -> Path:
+def output_path(path: str | Path) -> Path:
     """``path`` as a Path whose folder exists; raise FileNotFoundError naming the
     missing folder (rather than failing half-way through an export), or
     IsADirectoryError when ``path`` is a folder."""

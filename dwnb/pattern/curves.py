@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 # Gauss-Legendre nodes for arc length; 16 nodes on each of 16 sub-intervals
 # integrate |B'(t)| of the pattern's Beziers to ~1e-12 relative.
@@ -26,7 +27,7 @@ _SUBDIV = 16
 _TABLE = 257
 
 
-def rel_to_abs(p0: np.ndarray, p1: np.ndarray, rel) -> np.ndarray:
+def rel_to_abs(p0: np.ndarray, p1: np.ndarray, rel: ArrayLike) -> np.ndarray:
     """Relative control point(s) (..., 2) to absolute coordinates."""
     rel = np.asarray(rel, dtype=float)
     e = p1 - p0
@@ -34,7 +35,7 @@ def rel_to_abs(p0: np.ndarray, p1: np.ndarray, rel) -> np.ndarray:
     return p0 + rel[..., :1] * e + rel[..., 1:2] * perp
 
 
-def abs_to_rel(p0: np.ndarray, p1: np.ndarray, point) -> np.ndarray:
+def abs_to_rel(p0: np.ndarray, p1: np.ndarray, point: ArrayLike) -> np.ndarray:
     """Absolute point(s) (..., 2) to the edge's relative frame (inverse of rel_to_abs)."""
     point = np.asarray(point, dtype=float)
     e = p1 - p0
@@ -50,54 +51,58 @@ class Straight:
 
     kind = "straight"
 
-    def control_points(self, p0, p1) -> np.ndarray:
+    def control_points(self, p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
         return np.stack([p0, p1])
 
-    def point(self, p0, p1, t):
+    def point(self, p0: np.ndarray, p1: np.ndarray, t: ArrayLike) -> np.ndarray:
         t = np.asarray(t, dtype=float)[..., None]
         return (1 - t) * p0 + t * p1
 
-    def derivative(self, p0, p1, t):
+    def derivative(self, p0: np.ndarray, p1: np.ndarray, t: ArrayLike) -> np.ndarray:
         t = np.asarray(t, dtype=float)
         return np.broadcast_to(p1 - p0, t.shape + (2,)).copy()
 
-    def length(self, p0, p1) -> float:
+    def length(self, p0: np.ndarray, p1: np.ndarray) -> float:
         return float(np.linalg.norm(p1 - p0))
 
-    def t_at_lengths(self, p0, p1, fractions):
+    def t_at_lengths(self, p0: np.ndarray, p1: np.ndarray, fractions: ArrayLike) -> np.ndarray:
         return np.asarray(fractions, dtype=float)
 
 
 class _Bezier:
     """Shared arc-length machinery of the two Bezier kinds."""
 
-    def _nodes(self, p0, p1) -> np.ndarray:
+    def _rel(self) -> np.ndarray:
+        """The relative control points (k, 2); each kind defines its own."""
+        raise NotImplementedError
+
+    def _nodes(self, p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
         return np.vstack([p0, rel_to_abs(p0, p1, self._rel()), p1])
 
-    def control_points(self, p0, p1) -> np.ndarray:
+    def control_points(self, p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
         return self._nodes(p0, p1)
 
-    def point(self, p0, p1, t):
+    def point(self, p0: np.ndarray, p1: np.ndarray, t: ArrayLike) -> np.ndarray:
         nodes = self._nodes(p0, p1)
         t = np.asarray(t, dtype=float)[..., None]
         n = len(nodes) - 1
-        out = 0.0
+        out = np.zeros(t.shape[:-1] + (2,))
         for i, c in enumerate(nodes):
             out = out + math.comb(n, i) * (1 - t) ** (n - i) * t**i * c
         return out
 
-    def derivative(self, p0, p1, t):
+    def derivative(self, p0: np.ndarray, p1: np.ndarray, t: ArrayLike) -> np.ndarray:
         nodes = self._nodes(p0, p1)
         d = len(nodes) - 1
         diffs = d * np.diff(nodes, axis=0)
         t = np.asarray(t, dtype=float)[..., None]
         n = len(diffs) - 1
-        out = 0.0
+        out = np.zeros(t.shape[:-1] + (2,))
         for i, c in enumerate(diffs):
             out = out + math.comb(n, i) * (1 - t) ** (n - i) * t**i * c
         return out
 
-    def _lengths_to(self, p0, p1, ts: np.ndarray) -> np.ndarray:
+    def _lengths_to(self, p0: np.ndarray, p1: np.ndarray, ts: np.ndarray) -> np.ndarray:
         """Arc length from t=0 to each of the sorted ts (Gauss-Legendre per interval)."""
         ts = np.asarray(ts, dtype=float)
         out = np.zeros(len(ts))
@@ -111,10 +116,10 @@ class _Bezier:
         out[:] = cum[np.searchsorted(grid, ts)]
         return out
 
-    def length(self, p0, p1) -> float:
+    def length(self, p0: np.ndarray, p1: np.ndarray) -> float:
         return float(self._lengths_to(p0, p1, np.array([1.0]))[0])
 
-    def t_at_lengths(self, p0, p1, fractions):
+    def t_at_lengths(self, p0: np.ndarray, p1: np.ndarray, fractions: ArrayLike) -> np.ndarray:
         """Curve parameters at the given fractions of the arc length (accurate to ~1e-12)."""
         fractions = np.asarray(fractions, dtype=float)
         table_t = np.linspace(0.0, 1.0, _TABLE)
@@ -140,7 +145,7 @@ class QuadraticBezier(_Bezier):
     control: tuple[float, float]
     kind = "quadratic"
 
-    def _rel(self):
+    def _rel(self) -> np.ndarray:
         return np.array([self.control], dtype=float)
 
 
@@ -152,7 +157,7 @@ class CubicBezier(_Bezier):
     control2: tuple[float, float]
     kind = "cubic"
 
-    def _rel(self):
+    def _rel(self) -> np.ndarray:
         return np.array([self.control1, self.control2], dtype=float)
 
 
@@ -170,7 +175,7 @@ class CircleArc:
     right: bool
     kind = "circle"
 
-    def geometry(self, p0, p1) -> tuple[np.ndarray, float, float, float]:
+    def geometry(self, p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, float, float, float]:
         """Centre, radius, start angle and signed sweep (radians, > 0 counter-clockwise)."""
         e = p1 - p0
         chord = float(np.linalg.norm(e))
@@ -188,10 +193,10 @@ class CircleArc:
             sweep = -((a0 - a1) % (2 * math.pi))
         return centre, r, a0, sweep
 
-    def control_points(self, p0, p1) -> np.ndarray:
+    def control_points(self, p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
         return np.stack([p0, self.point(p0, p1, 0.5), p1])
 
-    def point(self, p0, p1, t):
+    def point(self, p0: np.ndarray, p1: np.ndarray, t: ArrayLike) -> np.ndarray:
         centre, r, a0, sweep = self.geometry(p0, p1)
         a = a0 + np.asarray(t, dtype=float) * sweep
         out = centre + r * np.stack([np.cos(a), np.sin(a)], axis=-1)
@@ -200,16 +205,16 @@ class CircleArc:
         out = np.where((t == 0)[..., None], p0, out)
         return np.where((t == 1)[..., None], p1, out)
 
-    def derivative(self, p0, p1, t):
+    def derivative(self, p0: np.ndarray, p1: np.ndarray, t: ArrayLike) -> np.ndarray:
         centre, r, a0, sweep = self.geometry(p0, p1)
         a = a0 + np.asarray(t, dtype=float) * sweep
         return r * sweep * np.stack([-np.sin(a), np.cos(a)], axis=-1)
 
-    def length(self, p0, p1) -> float:
+    def length(self, p0: np.ndarray, p1: np.ndarray) -> float:
         _, r, _, sweep = self.geometry(p0, p1)
         return abs(r * sweep)
 
-    def t_at_lengths(self, p0, p1, fractions):
+    def t_at_lengths(self, p0: np.ndarray, p1: np.ndarray, fractions: ArrayLike) -> np.ndarray:
         return np.asarray(fractions, dtype=float)
 
 

@@ -289,9 +289,9 @@ def layout_to_pdf(layout: Layout, paper: str = "A4", margin: float = 1.0, overla
     info = add(f"<< /Title {_pdf_string(layout.pattern.name)} /Producer (dwnb) >>".encode())
     out = bytearray(b"%PDF-1.4\n%\xe2\xe3\xcf\xd3\n")
     offsets = []
-    for k, body in enumerate(objects, start=1):
+    for k, obj in enumerate(objects, start=1):
         offsets.append(len(out))
-        out += f"{k} 0 obj\n".encode() + body + b"\nendobj\n"
+        out += f"{k} 0 obj\n".encode() + obj + b"\nendobj\n"
     xref = len(out)
     out += f"xref\n0 {len(objects) + 1}\n0000000000 65535 f \n".encode()
     out += b"".join(f"{o:010d} 00000 n \n".encode() for o in offsets)
@@ -300,7 +300,7 @@ def layout_to_pdf(layout: Layout, paper: str = "A4", margin: float = 1.0, overla
     return bytes(out)
 
 
-def save_pdf(pattern: Pattern, path, seam_allowance: float | None = None, paper: str = "A4",
+def save_pdf(pattern: Pattern, path: str | Path, seam_allowance: float | None = None, paper: str = "A4",
              margin: float = 1.0, overlap: float = 1.0) -> Path:
     """Write ``pattern`` as a tiled 1:1 PDF on ``paper`` ("A4" or "Letter") pages
     with ``margin`` cm margins and ``overlap`` cm shared between neighbouring

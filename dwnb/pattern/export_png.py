@@ -126,7 +126,7 @@ def layout_to_image(layout: Layout, dpi: float | None = None, show_edge_ids: boo
     return image
 
 
-def save_png(pattern: Pattern, path, dpi: float | None = None, seam_allowance: float | None = None,
+def save_png(pattern: Pattern, path: str | Path, dpi: float | None = None, seam_allowance: float | None = None,
              show_edge_ids: bool = True) -> Path:
     """Write ``pattern`` laid out flat as a PNG at ``dpi`` pixels per inch (default:
     about 1500 px wide) to ``path``, the dpi recorded in the file; return the path.

@@ -156,9 +156,10 @@ def pattern_to_svg(pattern: Pattern, seam_allowance: float | None = None, show_e
     return layout_to_svg(layout_pattern(pattern, seam_allowance=seam_allowance), show_edge_ids=show_edge_ids)
 
 
-def save_svg(pattern: Pattern, path, **kw) -> Path:
+def save_svg(pattern: Pattern, path: str | Path, *, seam_allowance: float | None = None,
+             show_edge_ids: bool = True) -> Path:
     """Write :func:`pattern_to_svg` (``seam_allowance``, ``show_edge_ids``) to ``path``; return it."""
     path = output_path(path)
-    text = pattern_to_svg(pattern, **kw)
+    text = pattern_to_svg(pattern, seam_allowance=seam_allowance, show_edge_ids=show_edge_ids)
     path.write_text(text, encoding="utf-8")
     return path

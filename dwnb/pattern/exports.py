@@ -10,7 +10,7 @@ __all__ = ["export_pattern", "EXPORT_FORMATS"]
 EXPORT_FORMATS = (".svg", ".png", ".dxf", ".pdf")
 
 
-def export_pattern(pattern: Pattern, path, seam_allowance: float | None = None) -> Path:
+def export_pattern(pattern: Pattern, path: str | Path, seam_allowance: float | None = None) -> Path:
     """Write ``pattern`` laid out flat and true to scale to ``path`` as SVG, PNG,
     DXF or PDF, chosen by the extension (case-insensitive); ``seam_allowance``
     (cm) adds the cutting line. Returns the path written.

@@ -175,8 +175,8 @@ def edge_bounds(panel: Panel, i: int) -> np.ndarray:
         centre, r, a0, sweep = curve.geometry(p0, p1)
         a = arc_quadrant_angles(a0, sweep)
         pts += list(centre + r * np.stack([np.cos(a), np.sin(a)], axis=1))
-    pts = np.array(pts)
-    return np.stack([pts.min(0), pts.max(0)])
+    stacked = np.array(pts)
+    return np.stack([stacked.min(0), stacked.max(0)])
 
 
 def panel_bounds(panel: Panel) -> np.ndarray:

@@ -188,7 +188,7 @@ def _detect_format(data: dict) -> str:
     return "neuraltailor" if any(isinstance(p, dict) and "influence" in p for p in params.values()) else "garmentcode"
 
 
-def pattern_fields(data, name: str = "pattern") -> dict:
+def pattern_fields(data: object, name: str = "pattern") -> dict:
     """The Pattern constructor's arguments (cm) from a parsed GarmentCode or NeuralTailor
     JSON object (``Pattern.from_dict`` builds the pattern from them)."""
     if not isinstance(data, dict):
@@ -204,7 +204,7 @@ def pattern_fields(data, name: str = "pattern") -> dict:
     if not isinstance(properties, dict):
         raise PatternError("'properties' must be an object")
     units = properties.get("units_in_meter", 100)
-    if isinstance(units, bool) or not isinstance(units, numbers.Real) or not units > 0 or not math.isfinite(units):
+    if isinstance(units, bool) or not isinstance(units, numbers.Real) or not float(units) > 0 or not math.isfinite(units):
         raise PatternError(f"'properties.units_in_meter' must be a positive number, got {units!r}")
     coords = properties.get("curvature_coords", "relative")
     if coords not in ("relative", "absolute"):
@@ -268,7 +268,7 @@ def quadratic_approximation(panel: Panel, i: int, tolerance: float) -> Quadratic
     target = panel.sample_edge(i, 200)
     s = np.linspace(0.0, 1.0, len(target))
     t = s.copy()
-    control = None
+    control = np.zeros(2)  # replaced by the first fit below
     for _ in range(6):
         w = 2 * t * (1 - t)
         rhs = target - ((1 - t) ** 2)[:, None] * p0 - (t**2)[:, None] * p1
@@ -324,7 +324,7 @@ def pattern_to_dict(pattern: Pattern, format: str = "garmentcode", units_in_mete
     for name, panel in pattern.panels.items():
         edges = []
         for i, e in enumerate(panel.edges):
-            out = {"endpoints": [int(e.start), int(e.end)]}
+            out: dict[str, object] = {"endpoints": [int(e.start), int(e.end)]}
             curve = e.curve
             if format == "neuraltailor" and isinstance(curve, (CubicBezier, CircleArc)):
                 curve = quadratic_approximation(panel, i, tolerance)
@@ -341,7 +341,7 @@ def pattern_to_dict(pattern: Pattern, format: str = "garmentcode", units_in_mete
                 out["label"] = e.label
             out.update(copy.deepcopy(e.extra))
             edges.append(out)
-        entry = {
+        entry: dict[str, object] = {
             "translation": [_num(v * k) for v in panel.translation],
             "rotation": [_num(v) for v in panel.rotation],
             "vertices": [[_num(x * k), _num(y * k)] for x, y in panel.vertices],
@@ -354,7 +354,7 @@ def pattern_to_dict(pattern: Pattern, format: str = "garmentcode", units_in_mete
 
     stitches = []
     for s in pattern.stitches:
-        item = [{"panel": s.a.panel, "edge": s.a.edge}, {"panel": s.b.panel, "edge": s.b.edge}]
+        item: list[object] = [{"panel": s.a.panel, "edge": s.a.edge}, {"panel": s.b.panel, "edge": s.b.edge}]
         if s.right_wrong:
             item.append("right_wrong")
         stitches.append(item)

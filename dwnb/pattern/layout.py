@@ -19,6 +19,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dwnb.pattern.flatten import flatten_outline, panel_bounds
 from dwnb.pattern.panel import Panel
@@ -32,7 +33,7 @@ __all__ = ["Layout", "PlacedPanel", "layout_pattern", "offset_polygon", "seam_al
 _ALLOWANCE_TOLERANCE = 0.002
 
 
-def check_seam_allowance(seam_allowance) -> float | None:
+def check_seam_allowance(seam_allowance: object) -> float | None:
     """``seam_allowance`` as a positive float (cm), or None for none; raise ValueError otherwise."""
     if seam_allowance is None:
         return None
@@ -209,7 +210,7 @@ class PlacedPanel:
     allowance: np.ndarray | None
     extent: np.ndarray
 
-    def to_sheet(self, points) -> np.ndarray:
+    def to_sheet(self, points: ArrayLike) -> np.ndarray:
         """Panel-frame points (..., 2) cm to sheet coordinates (..., 2) cm."""
         return np.asarray(points, dtype=float) + self.offset
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dwnb.pattern.panel import Panel
 from dwnb.pattern.pattern import Pattern
@@ -116,7 +117,7 @@ _TEXT_WIDTH = 1.0
 _TEXT_TALL = 1.4
 
 
-def fit_label(point, text: str, height: float, bounds: np.ndarray) -> tuple[np.ndarray, float]:
+def fit_label(point: ArrayLike, text: str, height: float, bounds: np.ndarray) -> tuple[np.ndarray, float]:
     """Move the label ``text`` centred at ``point`` (2,) and ``height`` cm tall so
     that its box stays within ``bounds`` (2, 2) (the panel's), shrinking it when
     the panel is smaller than the label. Returns the new centre and height."""

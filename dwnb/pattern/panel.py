@@ -5,6 +5,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dwnb.pattern.curves import CircleArc, Curve, Straight
 
@@ -23,7 +24,7 @@ class Edge:
     extra: dict = field(default_factory=dict, compare=False)
 
 
-def euler_xyz_to_matrix(degrees) -> np.ndarray:
+def euler_xyz_to_matrix(degrees: ArrayLike) -> np.ndarray:
     """XYZ Euler angles in degrees (Maya's order: x first) to R = Rz @ Ry @ Rx."""
     x, y, z = np.radians(np.asarray(degrees, dtype=float))
     cx, sx, cy, sy, cz, sz = math.cos(x), math.sin(x), math.cos(y), math.sin(y), math.cos(z), math.sin(z)
@@ -57,7 +58,7 @@ class Panel:
         self.translation = np.asarray(self.translation, dtype=float).reshape(3)
         self.edges = list(self.edges)
 
-    def __eq__(self, other) -> bool:
+    def __eq__(self, other: object) -> bool:
         if not isinstance(other, Panel):
             return NotImplemented
         return (
@@ -99,7 +100,7 @@ class Panel:
         pts[0], pts[-1] = p0, p1
         return pts
 
-    def sample_edge_at(self, i: int, fractions) -> np.ndarray:
+    def sample_edge_at(self, i: int, fractions: ArrayLike) -> np.ndarray:
         """Points (cm) on edge i at the given fractions of its arc length (0 = start,
         1 = end; both exact endpoints when present)."""
         fractions = np.asarray(fractions, dtype=float)

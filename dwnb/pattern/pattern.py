@@ -118,7 +118,7 @@ class Pattern:
         new.extra = _copy.deepcopy(self.extra)
         return new
 
-    def __eq__(self, other) -> bool:
+    def __eq__(self, other: object) -> bool:
         if not isinstance(other, Pattern):
             return NotImplemented
         return (
@@ -158,7 +158,7 @@ class Pattern:
 
     # -- files ------------------------------------------------------------------
     @classmethod
-    def from_dict(cls, data, name: str = "pattern") -> "Pattern":
+    def from_dict(cls, data: object, name: str = "pattern") -> "Pattern":
         """A Pattern (cm) from a parsed GarmentCode or NeuralTailor JSON object (PatternError if malformed)."""
         return cls(**pattern_fields(data, name=name))
 
@@ -171,14 +171,17 @@ class Pattern:
         pattern = cls.from_dict(data, name=name)
         return pattern.validate() if validate else pattern
 
-    def to_dict(self, format: str = "garmentcode", **kwargs) -> dict:
+    def to_dict(self, format: str = "garmentcode", *, units_in_meter: float | None = None,
+                tolerance: float = 0.05) -> dict:
         """The JSON object in ``format`` (dwnb.pattern.formats.pattern_to_dict)."""
-        return pattern_to_dict(self, format=format, **kwargs)
+        return pattern_to_dict(self, format=format, units_in_meter=units_in_meter, tolerance=tolerance)
 
-    def save(self, path: str | Path, format: str = "garmentcode", **kwargs) -> Path:
+    def save(self, path: str | Path, format: str = "garmentcode", *, units_in_meter: float | None = None,
+             tolerance: float = 0.05) -> Path:
         """Write as JSON. The file is written only once the conversion has succeeded
         (a failed NeuralTailor conversion leaves no partial file)."""
-        return write_pattern_json(self.to_dict(format=format, **kwargs), path)
+        return write_pattern_json(self.to_dict(format=format, units_in_meter=units_in_meter, tolerance=tolerance),
+                                  path)
 
     def summary(self) -> str:
         n_edges = sum(len(p.edges) for p in self.panels.values())
@@ -205,11 +208,12 @@ def load_pattern(path: str | Path, validate: bool = True) -> Pattern:
     return Pattern.load(path, validate=validate)
 
 
-def pattern_from_dict(data, name: str = "pattern") -> Pattern:
+def pattern_from_dict(data: object, name: str = "pattern") -> Pattern:
     """``Pattern.from_dict``: a Pattern (cm) from a parsed JSON object."""
     return Pattern.from_dict(data, name=name)
 
 
-def save_pattern(pattern: Pattern, path: str | Path, format: str = "garmentcode", **kwargs) -> Path:
+def save_pattern(pattern: Pattern, path: str | Path, format: str = "garmentcode", *,
+                 units_in_meter: float | None = None, tolerance: float = 0.05) -> Path:
     """``pattern.save(path, format)``."""
-    return pattern.save(path, format=format, **kwargs)
+    return pattern.save(path, format=format, units_in_meter=units_in_meter, tolerance=tolerance)

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -151,8 +152,8 @@ def apply_parameters(template: Pattern, values: dict) -> Pattern:
                     _extend(panel, item, float(value), True)
                 else:  # additive lengths are in the file's units
                     _extend(panel, item, float(value) * cm_per_unit, False)
-    if template.constraints:
-        order = template.constraint_order or list(template.constraints)
+    if out.constraints:  # the copy's constraints are the template's
+        order = out.constraint_order or list(out.constraints)
         for cname in order:
             constraint = out.constraints[cname]
             if constraint["type"] != "length_equality":
@@ -171,7 +172,7 @@ def apply_parameters(template: Pattern, values: dict) -> Pattern:
 # --------------------------------------------------------------------------- sampling
 def sample_parameters(template: Pattern, rng: np.random.Generator) -> dict:
     """Uniform values over every parameter's range (name -> value or [x, y])."""
-    out = {}
+    out: dict[str, float | list[float]] = {}
     for name in template.parameter_order:
         spec = template.parameters[name]
         if isinstance(spec["value"], list):
@@ -264,11 +265,14 @@ class SamplingReport:
         return bad / (bad + self.accepted[name]) if self.accepted[name] + bad else 0.0
 
 
-def sample_designs(classes, n: int, seed: int = 0, max_tries: int = 100):
+def sample_designs(classes: str | Iterable[str], n: int, seed: int = 0,
+                   max_tries: int = 100) -> tuple[list[DesignSample], SamplingReport]:
     """``n`` designs of each class, deterministic for ``seed`` (design k of class c
     depends only on (seed, c, k)). Returns (list of DesignSample, SamplingReport)."""
     classes = list(TEMPLATE_CLASSES) if classes == "all" else list(classes)
-    samples, accepted, rejected = [], Counter(), {}
+    samples: list[DesignSample] = []
+    accepted: Counter[str] = Counter()
+    rejected: dict[str, Counter[str]] = {}
     for name in classes:
         template = load_template(name)
         class_id = list(TEMPLATE_CLASSES).index(name)

@@ -4,12 +4,16 @@ are intentional); ``Pattern.seams()`` reports the ratios."""
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from dwnb.pattern.curves import CircleArc, CubicBezier, QuadraticBezier
 from dwnb.pattern.errors import PatternError
 from dwnb.pattern.panel import Panel
+
+if TYPE_CHECKING:
+    from dwnb.pattern.pattern import Pattern
 
 __all__ = ["find_problems", "outline_self_intersections"]
 
@@ -131,7 +135,7 @@ def outline_self_intersections(panel: Panel, spacing: float = 0.5) -> list[tuple
     return sorted(found)
 
 
-def find_problems(pattern) -> list[PatternError]:
+def find_problems(pattern: Pattern) -> list[PatternError]:
     out: list[PatternError] = []
     for panel in pattern.panels.values():
         out.extend(_panel_problems(panel))
