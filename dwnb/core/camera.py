@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["Camera"]
 
@@ -61,7 +62,7 @@ class Camera:
 
     # --- construction -----------------------------------------------------------
     @classmethod
-    def look_at(cls, eye, target, up=(0.0, 1.0, 0.0), fov_y_deg: float = 40.0, width: int = 512,
+    def look_at(cls, eye: ArrayLike, target: ArrayLike, up: ArrayLike = (0.0, 1.0, 0.0), fov_y_deg: float = 40.0, width: int = 512,
                 height: int = 512) -> "Camera":
         """A camera at `eye` (3,) looking at `target` (3,) with `up` (3,) pointing up in
         the image, vertical field of view `fov_y_deg`, square pixels, principal point at
@@ -86,7 +87,7 @@ class Camera:
         return cls(K, R, -R @ eye, width, height)
 
     @classmethod
-    def framing(cls, vertices, azimuth_deg: float = 0.0, elevation_deg: float = 0.0, fov_y_deg: float = 40.0,
+    def framing(cls, vertices: ArrayLike, azimuth_deg: float = 0.0, elevation_deg: float = 0.0, fov_y_deg: float = 40.0,
                 width: int = 512, height: int = 512, margin: float = 1.1) -> "Camera":
         """A look-at camera that sees all of `vertices` (n, 3): it looks at the centre
         of their bounding box from azimuth `azimuth_deg` about +y (0: from +z, the
@@ -97,7 +98,7 @@ class Camera:
             raise ValueError("vertices: expected a non-empty finite (n, 3) array")
         lo, hi = V.min(0), V.max(0)
         centre = 0.5 * (lo + hi)
-        radius = max(0.5 * np.linalg.norm(hi - lo), 1e-9) * margin
+        radius = max(0.5 * float(np.linalg.norm(hi - lo)), 1e-9) * margin
         half_y = np.radians(fov_y_deg) / 2
         half_x = np.arctan(np.tan(half_y) * width / height)
         distance = radius / np.sin(min(half_x, half_y))
@@ -120,12 +121,12 @@ class Camera:
         """(3,) camera centre in world coordinates, -R^T t."""
         return -self.R.T @ self.t
 
-    def to_camera(self, points) -> np.ndarray:
+    def to_camera(self, points: ArrayLike) -> np.ndarray:
         """(n, 3) camera-frame coordinates R @ x + t of world `points` (n, 3)."""
         P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         return P @ self.R.T + self.t
 
-    def project(self, points) -> tuple[np.ndarray, np.ndarray]:
+    def project(self, points: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Pixels (n, 2) as (u, v) and depth (n,) = z_cam of world `points` (n, 3).
         Points behind the camera (depth <= 0) get NaN pixels."""
         X = self.to_camera(points)
@@ -135,7 +136,7 @@ class Camera:
         uv[z <= 0] = np.nan
         return uv, z
 
-    def pixel_rays(self, pixels) -> tuple[np.ndarray, np.ndarray]:
+    def pixel_rays(self, pixels: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Origins (n, 3) and unit directions (n, 3), world frame, of the rays through
         image points `pixels` (n, 2) given as (u, v); a pixel's centre is (col + 0.5, row + 0.5)."""
         uv = np.asarray(pixels, dtype=np.float64).reshape(-1, 2)

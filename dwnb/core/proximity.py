@@ -12,11 +12,15 @@ computed in double from our own copy of the geometry. Meshes are in metres.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence, Union
+from typing import TYPE_CHECKING, Sequence, Union
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dwnb import _core
+
+if TYPE_CHECKING:
+    import trimesh  # only duck-typed at run time
 
 __all__ = [
     "ClosestPoints",
@@ -30,10 +34,10 @@ __all__ = [
     "contains",
 ]
 
-MeshLike = Union[tuple, "trimesh.Trimesh"]  # noqa: F821  (trimesh is only duck-typed here)
+MeshLike = Union[tuple, "trimesh.Trimesh"]
 
 
-def as_points(array, name: str, columns: int = 3) -> np.ndarray:
+def as_points(array: ArrayLike, name: str, columns: int = 3) -> np.ndarray:
     """`array` as a C-contiguous float64 (n, columns) array of finite values, or a ValueError naming `name`."""
     a = np.asarray(array)
     if a.ndim != 2 or a.shape[1] != columns:
@@ -47,7 +51,7 @@ def as_points(array, name: str, columns: int = 3) -> np.ndarray:
     return a
 
 
-def as_mesh(vertices, faces, name: str = "") -> tuple[np.ndarray, np.ndarray]:
+def as_mesh(vertices: ArrayLike, faces: ArrayLike, name: str = "") -> tuple[np.ndarray, np.ndarray]:
     """Checked float64 V and int64 F. Raises ValueError naming `name`+`vertices` or `faces` for wrong shapes
     or dtypes, an empty mesh, non-finite vertices, indices out of range or zero-area faces."""
     vname, fname = f"{name}vertices", f"{name}faces"
@@ -203,7 +207,7 @@ class ProximityScene:
             self._edges[m] = self._scene.edges(m)
         return self._edges[m]
 
-    def set_vertices(self, mesh_id: int, vertices) -> None:
+    def set_vertices(self, mesh_id: int, vertices: ArrayLike) -> None:
         """Moves mesh `mesh_id` to `vertices` (#V, 3), same count and faces; refits the BVHs."""
         m = self._mesh_id(mesh_id)
         V = as_points(vertices, "vertices")
@@ -211,7 +215,7 @@ class ProximityScene:
             raise ValueError(f"vertices: expected shape ({self._num_vertices[m]}, 3) for mesh {m}, got {V.shape}")
         self._scene.set_vertices(m, V)
 
-    def closest_points(self, points, max_distance: float = np.inf, mesh_id: int | None = None) -> ClosestPoints:
+    def closest_points(self, points: ArrayLike, max_distance: float = np.inf, mesh_id: int | None = None) -> ClosestPoints:
         """Closest point on the scene (or on mesh `mesh_id` only) to each of `points` (n, 3)."""
         P = as_points(points, "points")
         if not max_distance >= 0:
@@ -219,14 +223,14 @@ class ProximityScene:
         only = -1 if mesh_id is None else self._mesh_id(mesh_id)
         return ClosestPoints(*self._scene.closest_points(P, float(max_distance), only))
 
-    def within_radius(self, points, radius: float) -> RadiusHits:
+    def within_radius(self, points: ArrayLike, radius: float) -> RadiusHits:
         """Every face within `radius` (metres) of each of `points` (n, 3)."""
         P = as_points(points, "points")
         if not (np.isfinite(radius) and radius >= 0):
             raise ValueError(f"radius: expected a finite number >= 0, got {radius!r}")
         return RadiusHits(*self._scene.within_radius(P, float(radius)))
 
-    def ray_cast(self, origins, directions, tmax: float = np.inf) -> RayHits:
+    def ray_cast(self, origins: ArrayLike, directions: ArrayLike, tmax: float = np.inf) -> RayHits:
         """First hit along each ray origins[i] + s directions[i] / |directions[i]|, 0 <= s <= tmax."""
         O = as_points(origins, "origins")
         D = as_points(directions, "directions")
@@ -243,7 +247,7 @@ class ProximityScene:
         points[~hit] = np.nan
         return RayHits(hit, distances, face_ids, bary, mesh_ids, points)
 
-    def contains(self, points, mesh_id: int = 0) -> np.ndarray:
+    def contains(self, points: ArrayLike, mesh_id: int = 0) -> np.ndarray:
         """(n,) bool: whether each point is inside closed mesh `mesh_id`.
 
         A ray-cast winding number: each face a ray crosses counts +1 leaving and -1
@@ -251,7 +255,7 @@ class ProximityScene:
         cannot flip the answer, and parts of a body that overlap stay inside."""
         return self._scene.contains(as_points(points, "points"), self._mesh_id(mesh_id)).astype(bool)
 
-    def signed_distance(self, points, mesh_id: int = 0) -> np.ndarray:
+    def signed_distance(self, points: ArrayLike, mesh_id: int = 0) -> np.ndarray:
         """(n,) float64 distance to closed mesh `mesh_id`, negative inside (metres)."""
         return self._scene.signed_distances(as_points(points, "points"), self._mesh_id(mesh_id))
 
@@ -285,7 +289,7 @@ def _check_pair_args(distance, exclude_rings) -> tuple[float, int]:
     return float(distance), int(exclude_rings)
 
 
-def closest_points(vertices, faces, points) -> ClosestPoints:
+def closest_points(vertices: ArrayLike, faces: ArrayLike, points: ArrayLike) -> ClosestPoints:
     """Closest point on mesh (vertices (#V, 3), faces (#F, 3)) to each of `points` (n, 3).
 
     Builds a one-off ProximityScene; reuse a ProximityScene for repeated queries."""
@@ -294,13 +298,13 @@ def closest_points(vertices, faces, points) -> ClosestPoints:
     return ProximityScene._from_checked([(V, F)]).closest_points(P)
 
 
-def signed_distance(vertices, faces, points) -> np.ndarray:
+def signed_distance(vertices: ArrayLike, faces: ArrayLike, points: ArrayLike) -> np.ndarray:
     """(n,) float64 distance from each of `points` to a closed mesh, negative inside."""
     V, F = as_mesh(vertices, faces)
     return ProximityScene._from_checked([(V, F)]).signed_distance(as_points(points, "points"))
 
 
-def contains(vertices, faces, points) -> np.ndarray:
+def contains(vertices: ArrayLike, faces: ArrayLike, points: ArrayLike) -> np.ndarray:
     """(n,) bool: whether each of `points` is inside a closed mesh (see ProximityScene.contains)."""
     V, F = as_mesh(vertices, faces)
     return ProximityScene._from_checked([(V, F)]).contains(as_points(points, "points"))

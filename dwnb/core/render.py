@@ -14,13 +14,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dwnb import _core
 from dwnb.core.camera import Camera
 from dwnb.core.proximity import as_mesh, as_points
+
+if TYPE_CHECKING:
+    import trimesh  # only duck-typed at run time
 
 __all__ = ["RenderMesh", "Light", "RenderResult", "render", "default_lights"]
 
@@ -66,10 +70,12 @@ class RenderMesh:
     color: tuple = (0.8, 0.8, 0.8)
 
     @classmethod
-    def from_trimesh(cls, mesh, color=(0.8, 0.8, 0.8)) -> "RenderMesh":
+    def from_trimesh(cls, mesh: trimesh.Trimesh, color: tuple = (0.8, 0.8, 0.8)) -> "RenderMesh":
         """Geometry plus whatever the trimesh carries: a texture with uv (TextureVisuals)
         or vertex colours (ColorVisuals); otherwise `color`."""
         visual = getattr(mesh, "visual", None)
+        if visual is None:
+            return cls(mesh.vertices, mesh.faces, color=color)
         kind = getattr(visual, "kind", None)
         if kind == "texture" and getattr(visual, "uv", None) is not None:
             image = getattr(getattr(visual, "material", None), "image", None)
@@ -121,7 +127,7 @@ class RenderResult:
         """(H, W) bool: pixels whose centre sees a mesh."""
         return self.object_id >= 0
 
-    def save(self, path) -> None:
+    def save(self, path: str | Path) -> None:
         """Writes rgb as an image (format from the suffix, e.g. .png); .png keeps alpha as a fourth channel."""
         from PIL import Image
 
@@ -158,7 +164,7 @@ def _as_render_mesh(mesh, i) -> RenderMesh:
 
 def render(meshes: Sequence, camera: Camera, width: int | None = None, height: int | None = None, *,
            shading: str = "lambert", lights: Sequence[Light] | None = None, ambient: float = 0.25,
-           specular: float = 0.3, shininess: float = 32.0, background=(1.0, 1.0, 1.0),
+           specular: float = 0.3, shininess: float = 32.0, background: ArrayLike = (1.0, 1.0, 1.0),
            supersample: int = 1) -> RenderResult:
     """Ray-casts `meshes` (RenderMesh, trimesh.Trimesh or (vertices, faces) pairs;
     mesh i gets object id i) through `camera`.
@@ -196,9 +202,9 @@ def render(meshes: Sequence, camera: Camera, width: int | None = None, height: i
     light_colors = np.array([_rgb(l.color, f"lights[{i}].color") for i, l in enumerate(lights)])
     if not isinstance(supersample, (int, np.integer)) or not 1 <= supersample <= 16:
         raise ValueError(f"supersample: expected an integer from 1 to 16, got {supersample!r}")
-    for name, value in (("ambient", ambient), ("specular", specular), ("shininess", shininess)):
-        if not (np.isfinite(value) and value >= 0):
-            raise ValueError(f"{name}: expected a finite number >= 0, got {value!r}")
+    for name, number in (("ambient", ambient), ("specular", specular), ("shininess", shininess)):
+        if not (np.isfinite(number) and number >= 0):
+            raise ValueError(f"{name}: expected a finite number >= 0, got {number!r}")
 
     V, F, C, UV, T, B = [], [], [], [], [], []
     for i, m in enumerate(meshes):

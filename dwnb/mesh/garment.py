@@ -186,7 +186,8 @@ def mesh_pattern(pattern: Pattern, max_edge: float = 1.0, min_angle: float = 20.
         panel = pattern.panels[name]
         if progress is not None and progress(k, len(names), name) is False:
             raise RuntimeError("mesh_pattern: cancelled")
-        parts, starts = [], []
+        parts: list[np.ndarray] = []
+        starts: list[int] = []
         for i in range(len(panel.edges)):
             starts.append(sum(len(p) for p in parts))
             parts.append(panel.sample_edge_at(i, fractions[(name, i)])[:-1])
@@ -211,11 +212,11 @@ def mesh_pattern(pattern: Pattern, max_edge: float = 1.0, min_angle: float = 20.
         progress(len(names), len(names), "")
 
     pairs, owner = [], []
-    for k, s in enumerate(pattern.stitches):
-        va = edge_vertices[(s.a.panel, s.a.edge)]
-        vb = edge_vertices[(s.b.panel, s.b.edge)]
+    for k, stitch in enumerate(pattern.stitches):
+        va = edge_vertices[(stitch.a.panel, stitch.a.edge)]
+        vb = edge_vertices[(stitch.b.panel, stitch.b.edge)]
         # Default: the edges run opposite ways along the seam (a's start meets b's end).
-        pairs.append(np.stack([va, vb if s.right_wrong else vb[::-1]], axis=1))
+        pairs.append(np.stack([va, vb if stitch.right_wrong else vb[::-1]], axis=1))
         owner.append(np.full(len(va), k))
     stitch_pairs = np.concatenate(pairs) if pairs else np.zeros((0, 2), dtype=np.int64)
     stitch_of_pair = np.concatenate(owner) if owner else np.zeros(0, dtype=np.int64)

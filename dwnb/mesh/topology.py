@@ -3,6 +3,7 @@ needs it: one vectorised implementation on scipy's sparse graph routines."""
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
@@ -15,7 +16,7 @@ def face_edges(faces: np.ndarray) -> np.ndarray:
     return np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
 
 
-def component_labels(n: int, pairs) -> np.ndarray:
+def component_labels(n: int, pairs: ArrayLike) -> np.ndarray:
     """(n,) label of the connected component of each of ``n`` vertices joined by
     ``pairs`` (m, 2); labels are 0..k-1 in order of each component's smallest vertex."""
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
@@ -29,7 +30,7 @@ def component_labels(n: int, pairs) -> np.ndarray:
     return rank[labels]
 
 
-def weld_map(n: int, pairs) -> np.ndarray:
+def weld_map(n: int, pairs: ArrayLike) -> np.ndarray:
     """(n,) for each vertex the smallest vertex id it is joined to by ``pairs``
     (apply to faces to weld sewn vertices: ``weld_map(n, stitch_pairs)[faces]``)."""
     labels = component_labels(n, pairs)
