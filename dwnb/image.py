@@ -21,7 +21,7 @@ def _from_pil(img: Image.Image, what: str) -> np.ndarray:
     return np.asarray(img.convert("RGB"), dtype=np.uint8)
 
 
-def load_image(image, max_side: int = MAX_SIDE) -> np.ndarray:
+def load_image(image: str | Path | Image.Image | np.ndarray, max_side: int = MAX_SIDE) -> np.ndarray:
     """(H, W, 3) uint8 RGB from a file path, a PIL image or an array.
 
     Grey and RGBA images are converted (transparency over white); float arrays
@@ -66,7 +66,7 @@ def load_image(image, max_side: int = MAX_SIDE) -> np.ndarray:
     if max(h, w) > max_side:
         scale = max_side / max(h, w)
         size = (max(1, round(w * scale)), max(1, round(h * scale)))
-        arr = np.asarray(Image.fromarray(arr).resize(size, Image.LANCZOS))
+        arr = np.asarray(Image.fromarray(arr).resize(size, Image.Resampling.LANCZOS))
     return np.ascontiguousarray(arr)
 
 

@@ -20,14 +20,14 @@ Bones no joint drives (toes, fingers, twist bones) keep their T-basis delta.
 from __future__ import annotations
 
 from functools import lru_cache
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from dwnb.body.body import PHENOTYPES, Body, Shape
+from dwnb.body.body import PHENOTYPES, Body, Shape, ShapeLike
 from dwnb.body.cache import ANNY_CONFIG, ANNY_VERSION, _prune, ensure_anny_cache, import_anny
 from dwnb.body.frame import ANNY_TO_DWNB
-from dwnb.body.poses import JOINTS, as_pose
+from dwnb.body.poses import JOINTS, PoseLike, as_pose
 
 if TYPE_CHECKING:
     import torch
@@ -95,7 +95,7 @@ class AnnyModel:
     name = f"anny-{ANNY_VERSION}"
     joint_names = JOINTS
 
-    def __init__(self, progress=None):
+    def __init__(self, progress: Callable[[str], object] | None = None):
         import torch
 
         anny = import_anny()
@@ -118,7 +118,7 @@ class AnnyModel:
         self._label_parts()
         self._build_joint_maps()
         self._build_t_basis()
-        self._default_shape = None
+        self._default_shape: Shape | None = None
 
     # --- static structure ---------------------------------------------------------
     def _label_parts(self) -> None:
@@ -188,14 +188,14 @@ class AnnyModel:
         self._P_T_parent_inv = torch.as_tensor(np.transpose(P_T_parent, (0, 2, 1)), dtype=self.dtype)
 
     # --- shapes -------------------------------------------------------------------
-    def phenotypes(self, shape) -> "torch.Tensor":
+    def phenotypes(self, shape: ShapeLike) -> "torch.Tensor":
         """(1, 6) tensor of a Shape's phenotypes (PHENOTYPES order)."""
         import torch
 
         shape = self.as_shape(shape)
         return torch.as_tensor(shape.as_array()[None], dtype=self.dtype)
 
-    def as_shape(self, shape) -> Shape:
+    def as_shape(self, shape: ShapeLike) -> Shape:
         """A Shape from a Shape, a {phenotype: value} mapping or None (the default body)."""
         if shape is None:
             return self.default_shape()
@@ -216,7 +216,7 @@ class AnnyModel:
             self._default_shape = shape_for_height(self, 170.0)
         return self._default_shape
 
-    def rest_vertices(self, phenotypes) -> "torch.Tensor":
+    def rest_vertices(self, phenotypes: "torch.Tensor") -> "torch.Tensor":
         """(B, #V, 3) unposed vertices in anny's frame (metres, z up) for (B, 6) phenotypes."""
         coeffs = self._coefficients(phenotypes)
         return self.anny.get_rest_vertices(coeffs)
@@ -226,7 +226,7 @@ class AnnyModel:
         return self.anny._get_phenotype_blendshape_coefficients(phenotypes, z, z)
 
     # --- posing -------------------------------------------------------------------
-    def deltas(self, rotations) -> "torch.Tensor":
+    def deltas(self, rotations: "torch.Tensor") -> "torch.Tensor":
         """(B, 104, 4, 4) anny local-ref deltas for (B, 22, 3, 3) joint rotations (dwnb axes, relative to the T-pose)."""
         import roma
         import torch
@@ -243,7 +243,7 @@ class AnnyModel:
         H[..., 3, 3] = 1.0
         return H
 
-    def floor(self, phenotypes) -> "torch.Tensor":
+    def floor(self, phenotypes: "torch.Tensor") -> "torch.Tensor":
         """(B,) the height, in metres, of anny's origin (the root bone's head) above the
         soles of the T-pose body of (B, 6) `phenotypes`: the y shift into dwnb's frame.
         A constant for autograd (the floor moves with shape, not with pose)."""
@@ -256,7 +256,8 @@ class AnnyModel:
             v = self.anny.get_skinned_vertices(rest["rest_vertices"], transforms)
             return -v[..., 2].min(dim=1).values
 
-    def forward(self, phenotypes, rotations, vertices: bool = True, floor=None) -> dict:
+    def forward(self, phenotypes: "torch.Tensor", rotations: "torch.Tensor", vertices: bool = True,
+                floor: "torch.Tensor" | None = None) -> dict:
         """The differentiable model. phenotypes (B, 6) in [0, 1]; rotations (B, 22, 3, 3)
         joint rotations in dwnb axes relative to the T-pose; floor (B,) the y shift
         (default self.floor(phenotypes)). Returns a dict of torch tensors in dwnb's
@@ -277,7 +278,7 @@ class AnnyModel:
             out["vertices"] = v @ self.C.T + shift[:, None]
         return out
 
-    def prepare(self, phenotypes, floor=None) -> dict:
+    def prepare(self, phenotypes: "torch.Tensor", floor: "torch.Tensor" | None = None) -> dict:
         """What posing needs from a shape, computed once: the rest model, the keypoint
         moments and the floor shift, for (B, 6) phenotypes (differentiable)."""
         floor = self.floor(phenotypes) if floor is None else floor
@@ -287,7 +288,7 @@ class AnnyModel:
         return {"rest_bone_poses": rest["rest_bone_poses"], "rest_vertices": rest["rest_vertices"],
                 "moments": self._keypoint_moments(rest["rest_vertices"]), "floor": floor, "shift": shift}
 
-    def keypoints(self, prepared: dict, rotations) -> "torch.Tensor":
+    def keypoints(self, prepared: dict, rotations: "torch.Tensor") -> "torch.Tensor":
         """(B, #K, 3) keypoints in dwnb's frame for (B, 22, 3, 3) joint rotations, from prepare()'s output.
         Cheap (no vertex is skinned): the fitting calls it every iteration."""
         transforms, _ = self.anny.get_bone_transforms(self.deltas(rotations), prepared["rest_bone_poses"])
@@ -323,7 +324,7 @@ class AnnyModel:
         return torch.einsum("njde,nkje->nkd", G, moments) + torch.einsum("kj,njd->nkd", self._kp_a, g)
 
     # --- bodies -------------------------------------------------------------------
-    def body(self, shape=None, pose=None) -> Body:
+    def body(self, shape: ShapeLike = None, pose: PoseLike = None) -> Body:
         """The Body of `shape` (Shape, dict or None: the default 170 cm body) in `pose`
         (Pose, a library name such as "t_pose", a {joint: rotation} dict, or None: "a_pose")."""
         import torch

@@ -7,8 +7,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 from pathlib import Path
+from typing import Union
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dwnb.body.poses import Pose
 
@@ -50,7 +52,7 @@ class Shape:
         return np.array([getattr(self, n) for n in PHENOTYPES])
 
     @classmethod
-    def from_array(cls, values) -> "Shape":
+    def from_array(cls, values: ArrayLike) -> "Shape":
         v = np.asarray(values, dtype=np.float64).reshape(-1)
         if v.shape != (len(PHENOTYPES),):
             raise ValueError(f"Shape.from_array: expected {len(PHENOTYPES)} values, got {v.shape}")
@@ -58,6 +60,11 @@ class Shape:
 
     def to_dict(self) -> dict:
         return {n: getattr(self, n) for n in PHENOTYPES}
+
+
+# What the body models take as a shape: a Shape, a {phenotype: value} dict, or None
+# for the model's default body (the SMPL-X backend takes its own SmplxShape).
+ShapeLike = Union[Shape, dict[str, float], None]
 
 
 def _frozen(a, dtype, shape_tail, name):
@@ -126,7 +133,7 @@ class Body:
         """(vertices, faces) of the skin, the closed part named SIMULATION_PART."""
         return self.part(SIMULATION_PART)
 
-    def signed_distance(self, points) -> np.ndarray:
+    def signed_distance(self, points: ArrayLike) -> np.ndarray:
         """(n,) signed distance in metres from `points` (n, 3) to the skin, negative inside."""
         from dwnb.core.proximity import signed_distance
 
@@ -157,7 +164,7 @@ class Body:
         V, F = (self.vertices, self.faces) if part is None else self.part(part)
         return trimesh.Trimesh(V, F, process=False)
 
-    def save(self, path, part: str | None = None) -> None:
+    def save(self, path: str | Path, part: str | None = None) -> None:
         """Writes the mesh (or one part) to `path`; the format comes from the suffix (.obj, .ply, .glb, .stl)."""
         path = Path(path)
         if not path.parent.exists():

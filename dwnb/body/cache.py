@@ -16,6 +16,7 @@ import shutil
 import sys
 import time
 from pathlib import Path
+from typing import Callable
 
 __all__ = ["cache_dir", "anny_cache_dir", "anny_cache_present", "clear_anny_cache", "ensure_anny_cache", "import_anny",
            "ANNY_CONFIG", "ANNY_VERSION"]
@@ -93,7 +94,7 @@ def _check_anny_version() -> None:
                            f"pip install anny=={ANNY_VERSION}")
 
 
-def ensure_anny_cache(progress=None) -> Path:
+def ensure_anny_cache(progress: Callable[[str], object] | None = None) -> Path:
     """Builds anny's compact model data into anny_cache_dir() if it is missing and
     returns that folder. `progress(message)` receives the messages (default: stderr).
     Safe to call from several processes at once: the others wait for the first."""

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["PoseEstimate", "estimate_pose", "load_image", "draw_landmarks", "LANDMARK_NAMES", "COCO_FROM_MEDIAPIPE"]
 
@@ -87,7 +88,7 @@ class PoseEstimate:
         }
 
 
-def load_image(image) -> np.ndarray:
+def load_image(image: str | Path | np.ndarray) -> np.ndarray:
     """(H, W, 3) uint8 RGB from a path (any format Pillow reads) or an (H, W, 3|4) / (H, W) array."""
     if isinstance(image, (str, Path)):
         from PIL import Image, UnidentifiedImageError
@@ -163,7 +164,7 @@ def _people_boxes(rgb: np.ndarray) -> list[tuple[int, tuple]]:
     return [r for r in regions if r[0] >= 0.2 * big and r[0] >= 0.005 * seg.size]
 
 
-def estimate_pose(image, min_visibility: float = 0.0) -> PoseEstimate:
+def estimate_pose(image: str | Path | np.ndarray, min_visibility: float = 0.0) -> PoseEstimate:
     """The pose of the person in `image` (a path or an (H, W, 3) RGB array).
 
     Raises OSError for a missing file, ValueError for something that is not an image
@@ -200,7 +201,8 @@ def estimate_pose(image, min_visibility: float = 0.0) -> PoseEstimate:
     return PoseEstimate(pixels, visibility, world, mask, W, H, crop)
 
 
-def draw_landmarks(image, estimate: PoseEstimate, projected=None) -> np.ndarray:
+def draw_landmarks(image: str | Path | np.ndarray, estimate: PoseEstimate,
+                   projected: ArrayLike | None = None) -> np.ndarray:
     """(H, W, 3) uint8: the image, the person mask tinted, the landmarks and skeleton in
     green (more transparent where less visible) and, if given, `projected` (n, 2)
     pixels (e.g. the fitted body's keypoints) as red crosses."""

@@ -8,6 +8,7 @@ rotation of -90 degrees about x. Rotations conjugate: R_dwnb = C R_anny C^T.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["ANNY_TO_DWNB", "anny_to_dwnb_points", "dwnb_to_anny_rotations"]
 
@@ -17,12 +18,12 @@ ANNY_TO_DWNB = np.array([[1.0, 0.0, 0.0],
 ANNY_TO_DWNB.setflags(write=False)
 
 
-def anny_to_dwnb_points(points) -> np.ndarray:
+def anny_to_dwnb_points(points: ArrayLike) -> np.ndarray:
     """(..., 3) anny coordinates -> (..., 3) dwnb coordinates (metres)."""
     return np.asarray(points, dtype=np.float64) @ ANNY_TO_DWNB.T
 
 
-def dwnb_to_anny_rotations(rotations) -> np.ndarray:
+def dwnb_to_anny_rotations(rotations: ArrayLike) -> np.ndarray:
     """(..., 3, 3) rotations in dwnb axes -> the same rotations in anny axes, C^T R C."""
     R = np.asarray(rotations, dtype=np.float64)
     return ANNY_TO_DWNB.T @ R @ ANNY_TO_DWNB

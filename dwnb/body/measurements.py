@@ -14,10 +14,14 @@ phenotypes; `shape_from_measurements` solves for the phenotypes with torch.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dwnb.body.body import PHENOTYPES, Shape
+from dwnb.body.body import PHENOTYPES, Shape, ShapeLike
+
+if TYPE_CHECKING:
+    from dwnb.body.anny_model import AnnyModel
 
 __all__ = ["MEASUREMENTS", "Measurements", "ShapeFit", "measure", "shape_for_height", "shape_from_measurements"]
 
@@ -62,7 +66,8 @@ def _hull_indices(points: np.ndarray) -> np.ndarray:
     def cross(o, a, b):
         return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
-    lower, upper = [], []
+    lower: list[int] = []
+    upper: list[int] = []
     for i in order:
         while len(lower) >= 2 and cross(points[lower[-2]], points[lower[-1]], points[i]) <= 0:
             lower.pop()
@@ -113,7 +118,7 @@ class _Tape:
         bust_y = V[chest][np.argmax(V[chest, 2]), 1]
         self.bust = np.nonzero(torso & (np.abs(V[:, 1] - bust_y) < _BAND_HALF_WIDTH))[0]
 
-        best = (-1.0, None)
+        best: tuple[float, np.ndarray | None] = (-1.0, None)
         for level in np.arange(hip_y - 0.10, waist_y - 0.04, 0.005):
             band = np.nonzero(torso & (np.abs(V[:, 1] - level) < _BAND_HALF_WIDTH))[0]
             if len(band) >= 8:
@@ -157,7 +162,7 @@ def _tape(model) -> _Tape:
     return model._tape
 
 
-def measure(model, shape=None) -> Measurements:
+def measure(model: AnnyModel, shape: ShapeLike = None) -> Measurements:
     """Height, bust, waist and hips in cm of `shape` (default: the model's default body) on `model`
     (dwnb.body.measure defaults the model to anny)."""
     import torch
@@ -167,7 +172,7 @@ def measure(model, shape=None) -> Measurements:
     return Measurements(**{n: float(m[n][0]) for n in MEASUREMENTS})
 
 
-def shape_for_height(model, height_cm: float, base: Shape | None = None) -> Shape:
+def shape_for_height(model: AnnyModel, height_cm: float, base: Shape | None = None) -> Shape:
     """`base` (default: anny's average) with the height phenotype that makes it
     `height_cm` tall (bisection; within 0.01 mm)."""
     import torch
@@ -197,8 +202,8 @@ def shape_for_height(model, height_cm: float, base: Shape | None = None) -> Shap
     return Shape.from_array(values)
 
 
-def shape_from_measurements(model, height: float | None = None, bust: float | None = None, waist: float | None = None,
-                            hips: float | None = None, *, fixed: dict | None = None,
+def shape_from_measurements(model: AnnyModel, height: float | None = None, bust: float | None = None,
+                            waist: float | None = None, hips: float | None = None, *, fixed: dict | None = None,
                             prior_weight: float = 1.0) -> ShapeFit:
     """The anny shape whose measurements (cm) match those given.
 

@@ -1,7 +1,10 @@
 """Joint errors for pose fitting: root-aligned and Procrustes-aligned mean distances."""
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["COCO17", "root_aligned_error", "procrustes_error", "procrustes_align"]
 
@@ -16,13 +19,13 @@ def _root(P: np.ndarray, names) -> np.ndarray:
     return 0.5 * (P[names.index("left_hip")] + P[names.index("right_hip")])
 
 
-def root_aligned_error(pred, truth, names=COCO17) -> float:
+def root_aligned_error(pred: ArrayLike, truth: ArrayLike, names: Sequence[str] = COCO17) -> float:
     """Mean distance (metres) between (n, 3) joints after moving both roots (mid-hips) to the origin."""
     P, T = np.asarray(pred, dtype=np.float64), np.asarray(truth, dtype=np.float64)
     return float(np.linalg.norm((P - _root(P, names)) - (T - _root(T, names)), axis=1).mean())
 
 
-def procrustes_align(pred, truth) -> np.ndarray:
+def procrustes_align(pred: ArrayLike, truth: ArrayLike) -> np.ndarray:
     """(n, 3) `pred` moved by the similarity transform (rotation, uniform scale, translation)
     that best fits it to `truth` in the least-squares sense."""
     P, T = np.asarray(pred, dtype=np.float64), np.asarray(truth, dtype=np.float64)
@@ -35,7 +38,7 @@ def procrustes_align(pred, truth) -> np.ndarray:
     return scale * A @ R.T + mt
 
 
-def procrustes_error(pred, truth) -> float:
+def procrustes_error(pred: ArrayLike, truth: ArrayLike) -> float:
     """Mean distance (metres) after Procrustes alignment (procrustes_align)."""
     T = np.asarray(truth, dtype=np.float64)
     return float(np.linalg.norm(procrustes_align(pred, T) - T, axis=1).mean())

@@ -15,9 +15,10 @@ with positive rotations about x; hips flex (thigh forwards) with negative ones.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping
+from typing import Mapping, Union
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dwnb.body.rotations import axis_rotation, matrix_to_rotvec, rotvec_to_matrix, slerp_rotvecs
 
@@ -200,7 +201,12 @@ def named_pose(name: str) -> Pose:
     return Pose.from_rotations(_LIBRARY[name], name)
 
 
-def as_pose(pose) -> Pose:
+# What the body models take as a pose: a Pose, a library name, a {joint: rotation}
+# mapping (rotvecs or matrices), or None for the A-pose.
+PoseLike = Union[Pose, str, Mapping[str, ArrayLike], None]
+
+
+def as_pose(pose: PoseLike) -> Pose:
     """A Pose from a Pose, a library name, a {joint: rotation} mapping, or None (the A-pose)."""
     if pose is None:
         return named_pose("a_pose")

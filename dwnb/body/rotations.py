@@ -6,11 +6,12 @@ Rotation vectors ("rotvecs") are axis * angle in radians; quaternions are
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["rotvec_to_matrix", "matrix_to_rotvec", "matrix_to_quat", "quat_to_matrix", "slerp_rotvecs", "axis_rotation"]
 
 
-def rotvec_to_matrix(rotvecs) -> np.ndarray:
+def rotvec_to_matrix(rotvecs: ArrayLike) -> np.ndarray:
     """(..., 3) rotation vectors -> (..., 3, 3) matrices (Rodrigues)."""
     r = np.asarray(rotvecs, dtype=np.float64)
     theta = np.linalg.norm(r, axis=-1)[..., None, None]
@@ -23,7 +24,7 @@ def rotvec_to_matrix(rotvecs) -> np.ndarray:
     return eye + np.sin(theta) * Kx + (1 - np.cos(theta)) * (Kx @ Kx)
 
 
-def matrix_to_quat(R) -> np.ndarray:
+def matrix_to_quat(R: ArrayLike) -> np.ndarray:
     """(..., 3, 3) rotation matrices -> (..., 4) unit quaternions (w, x, y, z), w >= 0."""
     R = np.asarray(R, dtype=np.float64)
     m = R.reshape(-1, 3, 3)
@@ -50,11 +51,11 @@ def matrix_to_quat(R) -> np.ndarray:
     return q.reshape(R.shape[:-2] + (4,))
 
 
-def quat_to_matrix(q) -> np.ndarray:
+def quat_to_matrix(q: ArrayLike) -> np.ndarray:
     """(..., 4) quaternions (w, x, y, z) -> (..., 3, 3) rotation matrices."""
-    q = np.asarray(q, dtype=np.float64)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = np.moveaxis(q, -1, 0)
+    a = np.asarray(q, dtype=np.float64)
+    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
+    w, x, y, z = np.moveaxis(a, -1, 0)
     return np.stack([
         np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
         np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
@@ -62,7 +63,7 @@ def quat_to_matrix(q) -> np.ndarray:
     ], -2)
 
 
-def matrix_to_rotvec(R) -> np.ndarray:
+def matrix_to_rotvec(R: ArrayLike) -> np.ndarray:
     """(..., 3, 3) rotation matrices -> (..., 3) rotation vectors with angle in [0, pi]."""
     q = matrix_to_quat(R)
     w = np.clip(q[..., 0], -1.0, 1.0)
@@ -72,7 +73,7 @@ def matrix_to_rotvec(R) -> np.ndarray:
     return q[..., 1:] * scale[..., None]
 
 
-def slerp_rotvecs(a, b, t: float) -> np.ndarray:
+def slerp_rotvecs(a: ArrayLike, b: ArrayLike, t: float) -> np.ndarray:
     """Spherical linear interpolation between rotations `a` and `b` ((..., 3) rotvecs)
     at fraction t in [0, 1], along the shorter arc; returns (..., 3) rotvecs."""
     qa, qb = matrix_to_quat(rotvec_to_matrix(a)), matrix_to_quat(rotvec_to_matrix(b))

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from dwnb.body.body import Body
-from dwnb.body.poses import JOINTS, as_pose
+from dwnb.body.poses import JOINTS, PoseLike, as_pose
 
 __all__ = ["SmplxModel", "SmplxShape"]
 
@@ -58,7 +58,7 @@ class SmplxModel:
     joint_names = JOINTS
     part_names = ("body",)
 
-    def __init__(self, model_path, gender: str = "neutral", num_betas: int = 10):
+    def __init__(self, model_path: str | Path, gender: str = "neutral", num_betas: int = 10):
         if gender not in ("neutral", "female", "male"):
             raise ValueError(f"gender: expected 'neutral', 'female' or 'male', got {gender!r}")
         folder = Path(model_path).expanduser()
@@ -83,7 +83,7 @@ class SmplxModel:
         self.keypoint_names = tuple(_COCO_FROM_SMPLX)
         self.num_betas = num_betas
 
-    def as_shape(self, shape) -> SmplxShape:
+    def as_shape(self, shape: SmplxShape | None) -> SmplxShape:
         if shape is None:
             return SmplxShape(np.zeros(self.num_betas))
         if isinstance(shape, SmplxShape):
@@ -103,7 +103,7 @@ class SmplxModel:
                              return_verts=True)
         return out.vertices[0].numpy().astype(np.float64), out.joints[0].numpy().astype(np.float64)
 
-    def body(self, shape=None, pose=None) -> Body:
+    def body(self, shape: SmplxShape | None = None, pose: PoseLike = None) -> Body:
         """The Body of SmplxShape `shape` (default: mean shape) in `pose` (as AnnyModel.body)."""
         shape = self.as_shape(shape)
         pose = as_pose(pose)

@@ -7,9 +7,14 @@ soft vertical gradient, a floor, and mild noise.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from dwnb.body.body import Body
+
+if TYPE_CHECKING:
+    from dwnb.core.camera import Camera
 
 __all__ = ["body_colors", "synthetic_photo", "background"]
 
@@ -72,7 +77,7 @@ def background(width: int, height: int, horizon: float = 0.62, seed: int = 0) ->
     return np.clip(img, 0, 1)
 
 
-def synthetic_photo(body: Body, camera, supersample: int = 2, seed: int = 0) -> np.ndarray:
+def synthetic_photo(body: Body, camera: Camera, supersample: int = 2, seed: int = 0) -> np.ndarray:
     """(H, W, 3) uint8: `body` rendered through `camera` (a dwnb.Camera) over background()."""
     from dwnb.core.render import RenderMesh, render
 

@@ -62,8 +62,8 @@ class Camera:
 
     # --- construction -----------------------------------------------------------
     @classmethod
-    def look_at(cls, eye: ArrayLike, target: ArrayLike, up: ArrayLike = (0.0, 1.0, 0.0), fov_y_deg: float = 40.0, width: int = 512,
-                height: int = 512) -> "Camera":
+    def look_at(cls, eye: ArrayLike, target: ArrayLike, up: ArrayLike = (0.0, 1.0, 0.0), fov_y_deg: float = 40.0,
+                width: int = 512, height: int = 512) -> "Camera":
         """A camera at `eye` (3,) looking at `target` (3,) with `up` (3,) pointing up in
         the image, vertical field of view `fov_y_deg`, square pixels, principal point at
         the image centre."""
