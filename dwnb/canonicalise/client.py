@@ -9,6 +9,7 @@ import time
 import urllib.error
 import urllib.request
 import uuid
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 log = logging.getLogger("dwnb.canonicalise")
@@ -32,7 +33,7 @@ class Response:
     attempts: int
 
 
-def redact(text: str, secrets) -> str:
+def redact(text: str, secrets: Sequence[str | None]) -> str:
     for s in secrets:
         if s:
             text = text.replace(s, "[redacted]")
@@ -54,7 +55,7 @@ def multipart(fields: dict[str, str], files: dict[str, tuple[str, bytes, str]]) 
 
 
 def post(url: str, body: bytes, headers: dict[str, str], *, provider: str, timeout: float, retries: int,
-         backoff: float, secrets=()) -> Response:
+         backoff: float, secrets: Sequence[str | None] = ()) -> Response:
     """POST with up to ``retries`` retries on timeouts, connection errors and 408/429/5xx
     (exponential backoff from ``backoff`` s, or the server's Retry-After up to 30 s)."""
     last: VLMError | None = None

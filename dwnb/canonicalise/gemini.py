@@ -29,10 +29,11 @@ class GeminiCanonicaliser:
 
     def __init__(self, api_key: str | None = None, model: str | None = None, base_url: str | None = None,
                  prompt: str = CANONICAL_PROMPT, timeout: float = 120.0, retries: int = 2, backoff: float = 2.0):
-        self._api_key = api_key or os.environ.get("GEMINI_API_KEY") or os.environ.get("GOOGLE_API_KEY")
-        if not self._api_key:
+        key = api_key or os.environ.get("GEMINI_API_KEY") or os.environ.get("GOOGLE_API_KEY")
+        if not key:
             raise VLMError("gemini: no API key: set GEMINI_API_KEY (or pass api_key=...), "
                            "or use the offline canonicaliser", None, "gemini")
+        self._api_key: str = key
         self.model = model or os.environ.get("DWNB_GEMINI_MODEL", DEFAULT_MODEL)
         self.base_url = (base_url or os.environ.get("DWNB_GEMINI_BASE_URL", DEFAULT_BASE_URL)).rstrip("/")
         self.prompt = prompt
@@ -59,7 +60,7 @@ class GeminiCanonicaliser:
         picture = _first_image(data)
         out = from_image_bytes(picture, "gemini")
         return CanonicalImage(out, "gemini", self.prompt,
-                              {"model": self.model, "attempts": reply.attempts,
+                              info={"model": self.model, "attempts": reply.attempts,
                                "seconds": round(time.perf_counter() - start, 3)})
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dwnb.canonicalise.view import CANONICAL_BACKGROUND
 from dwnb.canonicalise.warp import PART_NAMES, build_warp
@@ -49,7 +50,7 @@ class OfflineCanonicaliser:
     name = "offline"
 
     def __init__(self, size: int = 512, min_visibility: float = 0.5, blend: float = 0.5,
-                 background=CANONICAL_BACKGROUND):
+                 background: ArrayLike = CANONICAL_BACKGROUND):
         if not isinstance(size, (int, np.integer)) or size < 64:
             raise ValueError(f"size: expected an image side of at least 64 pixels, got {size!r}")
         if not 0.0 <= min_visibility <= 1.0:

@@ -66,5 +66,5 @@ class OpenAICanonicaliser:
             raise VLMError("openai: the image data is not valid base64", None, "openai") from None
         out = from_image_bytes(raw, "openai")
         return CanonicalImage(out, "openai", self.prompt,
-                              {"model": self.model, "size": self.size, "attempts": reply.attempts,
+                              info={"model": self.model, "size": self.size, "attempts": reply.attempts,
                                "seconds": round(time.perf_counter() - start, 3)})

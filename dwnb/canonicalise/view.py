@@ -6,10 +6,14 @@ canonicaliser warps photos onto it, so both land on the same layout."""
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from dwnb.core.camera import Camera
+
+if TYPE_CHECKING:
+    from dwnb.body.body import Body
 
 __all__ = ["CANONICAL_FOV_DEG", "CANONICAL_HEIGHT_FRACTION", "CANONICAL_BACKGROUND", "canonical_camera",
            "canonical_landmarks", "canonical_t_body"]
@@ -25,7 +29,7 @@ def _is_t_pose(body) -> bool:
     return bool(np.abs(body.pose.rotvecs).max() < 1e-9)
 
 
-def canonical_t_body(body=None):
+def canonical_t_body(body: Body | None = None) -> Body:
     """The T-posed version of `body` (a dwnb Body of any pose; None: the default
     anny body). A Body already in the T-pose is returned as is; another anny body
     is re-posed with the default model, keeping its shape."""
@@ -36,19 +40,20 @@ def canonical_t_body(body=None):
     if not str(body.model).startswith("anny"):
         raise ValueError(f"body: re-posing a {body.model!r} body into the T-pose is not supported; "
                          "pass it already in the T-pose")
-    from dwnb.body import default_model
+    from dwnb.body import Shape, default_model
 
+    assert isinstance(body.shape, Shape)  # an anny body carries anny's Shape
     return default_model().body(body.shape, "t_pose")
 
 
 @lru_cache(maxsize=1)
-def _default_t_body():
+def _default_t_body() -> Body:
     from dwnb.body import default_model
 
     return default_model().body(None, "t_pose")
 
 
-def canonical_camera(body=None, size: int = 512) -> Camera:
+def canonical_camera(body: Body | None = None, size: int = 512) -> Camera:
     """THE canonical view of `body` (a dwnb Body, any pose; None: the default anny
     body), a size x size image.
 
@@ -120,7 +125,7 @@ def _landmark_points(body) -> np.ndarray:
     return P
 
 
-def canonical_landmarks(body=None, size: int = 512) -> np.ndarray:
+def canonical_landmarks(body: Body | None = None, size: int = 512) -> np.ndarray:
     """(33, 2) pixels (u, v): where mediapipe's 33 landmarks (dwnb.pose.LANDMARK_NAMES)
     of `body` in the T-pose (None: the default anny body) fall in its canonical view,
     canonical_camera(body, size). Landmarks anny has (its COCO keypoints) are

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dwnb.canonicalise.view import CANONICAL_HEIGHT_FRACTION, _default_t_body, canonical_camera, canonical_landmarks
 from dwnb.stages import CanonicalImage
@@ -202,7 +203,7 @@ class CanonicalWarp:
     trusted: np.ndarray
     part_names: tuple = PART_NAMES
 
-    def warp_mask(self, mask) -> np.ndarray:
+    def warp_mask(self, mask: ArrayLike) -> np.ndarray:
         """See dwnb.canonical.warp_mask."""
         return warp_mask(mask, self)
 
@@ -251,7 +252,7 @@ def _plan(source: np.ndarray, visibility: np.ndarray, layout: _Layout, min_visib
     if torso_s < 4.0:
         raise ValueError(f"image: the person's torso is only {torso_s:.1f} pixels long; cannot canonicalise")
     # 1. the torso, upright, at the default body's size (source px -> canonical px of the default body)
-    sigma = np.linalg.norm(sh_c - hip_c) / torso_s
+    sigma = float(np.linalg.norm(sh_c - hip_c) / torso_s)
     R = _rotation(_angle(sh_c - hip_c) - _angle(sh_s - hip_s))
     torso = _affine(sigma * R, hip_c - sigma * R @ hip_s)
     T = np.full_like(S, np.nan)
@@ -318,8 +319,8 @@ def _softmin_weights(D: np.ndarray, tau: np.ndarray) -> np.ndarray:
     return W / W.sum(1, keepdims=True)
 
 
-def build_warp(source_landmarks, visibility, source_shape, size: int = 512, min_visibility: float = 0.5,
-               blend: float = 0.5) -> CanonicalWarp:
+def build_warp(source_landmarks: ArrayLike, visibility: ArrayLike, source_shape: tuple[int, ...], size: int = 512,
+               min_visibility: float = 0.5, blend: float = 0.5) -> CanonicalWarp:
     """The CanonicalWarp of a photo of shape `source_shape` (H, W) whose person has
     mediapipe landmarks `source_landmarks` (33, 2) pixels with `visibility` (33,).
 
@@ -339,7 +340,7 @@ def build_warp(source_landmarks, visibility, source_shape, size: int = 512, min_
     # the canonical skeleton: each landmark carried by the part it belongs to, the derived points by their bones'
     T = S.copy()
     for j, (name, bone, _, kind) in enumerate(PARTS):
-        idx = list(TORSO) if kind == "torso" else [i for i in bone if i >= 0]
+        idx = list(TORSO) if bone is None else [i for i in bone if i >= 0]  # the torso alone has no bone
         T[idx] = _apply(maps[j], S[idx])
     for i, name in _LANDMARK_PART.items():
         T[i] = _apply(maps[PART_NAMES.index(name)], S[[i]])[0]
@@ -386,7 +387,7 @@ def _as_warp(warp) -> CanonicalWarp:
                      f"got {type(warp).__name__}")
 
 
-def warp_mask(mask, warp) -> np.ndarray:
+def warp_mask(mask: ArrayLike, warp: CanonicalWarp | CanonicalImage) -> np.ndarray:
     """(size, size) bool: a mask of the photo, (H, W) bool or float in [0, 1] (e.g. a
     garment's), carried to the canonical view with the same per-part warp as the
     image. `warp`: a CanonicalWarp, or the offline canonicaliser's CanonicalImage. Pixels where the photo shows another part in front are filled from

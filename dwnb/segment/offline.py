@@ -47,7 +47,8 @@ def _grabcut(image: np.ndarray, prob: np.ndarray, iterations: int = 3) -> np.nda
     if not (mask == cv2.GC_FGD).any() or not (mask == cv2.GC_BGD).any():
         return prob > 0.5
     bgd, fgd = np.zeros((1, 65), np.float64), np.zeros((1, 65), np.float64)
-    cv2.grabCut(image[:, :, ::-1].copy(), mask, None, bgd, fgd, iterations, cv2.GC_INIT_WITH_MASK)
+    # the rect is unused when initialising from the mask; (0, 0, 0, 0) is what None became (an empty cv::Rect)
+    cv2.grabCut(image[:, :, ::-1].copy(), mask, (0, 0, 0, 0), bgd, fgd, iterations, cv2.GC_INIT_WITH_MASK)
     return (mask == cv2.GC_FGD) | (mask == cv2.GC_PR_FGD)
 
 
