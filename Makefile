@@ -14,7 +14,7 @@ DEMO_PATTERN := dwnb/data/patterns/garmentcode/shirt_mean_specification.json
 DEMO_IMAGE := dwnb/data/demo/person.png
 PYTEST_ARGS ?=
 
-.PHONY: all sysdeps venv install build test demo bench clean
+.PHONY: all sysdeps venv install build test typecheck demo bench clean
 
 all: install
 
@@ -60,8 +60,13 @@ browser:
 	fi
 
 test: install browser
+	# the type checker over dwnb/ (configuration: pyproject.toml [tool.mypy])
+	$(PY) -m mypy
 	$(PY) -m pytest -q $(PYTEST_ARGS)
 	$(PY) -m pytest -q --nbmake --nbmake-timeout=900 notebooks
+
+typecheck: install
+	$(PY) -m mypy
 
 demo: install
 	@mkdir -p $(DEMO_OUT)

@@ -75,7 +75,7 @@ def test_any_stage_can_be_replaced():
 
         name = "mirror"
 
-        def __call__(self, image):
+        def __call__(self, image, pose=None):
             calls.append(image.shape)
             return CanonicalImage(np.ascontiguousarray(image[:, ::-1]), self.name)
 

@@ -21,12 +21,17 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from dwnb.body import Body, Pose, Shape
 from dwnb.body.poses import JOINTS, named_pose
 from dwnb.core.camera import Camera
 from dwnb.body.estimate import COCO_FROM_MEDIAPIPE, PoseEstimate, estimate_pose
+
+if TYPE_CHECKING:
+    import torch
 
 __all__ = ["BodyFit", "FitSettings", "fit_body", "JOINT_LIMITS_DEG"]
 
@@ -141,17 +146,25 @@ def fit_body(image_or_estimate, *, model=None, shape=None, settings: FitSettings
         torch.set_num_threads(threads)
 
 
-def _fit(image_or_estimate, model, shape, settings: FitSettings, image_size) -> BodyFit:
-    import roma
+@dataclass(frozen=True, eq=False)
+class _Targets:
+    """What the fit pulls the body towards: the COCO keypoints' mediapipe landmarks (n, 2)
+    pixels and world positions (n, 3) centred at the hips, their visibility and weights,
+    the camera intrinsics K (3, 3) and the 2D noise scale sigma_px."""
+
+    names: list
+    kp_index: "torch.Tensor"
+    visibility: np.ndarray
+    weights: np.ndarray
+    uv: np.ndarray
+    world: np.ndarray
+    K: np.ndarray
+    sigma_px: float
+    hips: list
+
+
+def _targets(estimate: PoseEstimate, model, settings: FitSettings, W: float, H: float) -> _Targets:
     import torch
-
-    from dwnb.body.anny_model import default_model
-
-    start = time.perf_counter()
-    estimate = image_or_estimate if isinstance(image_or_estimate, PoseEstimate) else estimate_pose(image_or_estimate)
-    model = model or default_model()
-    shape = model.as_shape(shape)
-    W, H = (estimate.width, estimate.height) if image_size is None else image_size
 
     names = list(COCO_FROM_MEDIAPIPE)
     kp_index = torch.as_tensor([model.keypoint_names.index(n) for n in names])
@@ -172,13 +185,30 @@ def _fit(image_or_estimate, model, shape, settings: FitSettings, image_size) -> 
     world = estimate.world_landmarks[mp_index]
     hips = [names.index("left_hip"), names.index("right_hip")]
     world_c = world - world[hips].mean(0)
-
     # Camera intrinsics from the field of view across the longer side.
     f = 0.5 * max(W, H) / np.tan(np.radians(settings.fov_deg) / 2)
     K = np.array([[f, 0, W / 2], [0, f, H / 2], [0, 0, 1.0]])
     visible = vis > 0.3
     extent = np.ptp(uv[visible, 1]) if visible.sum() >= 2 else H
     sigma_px = settings.sigma_2d * max(extent, 0.2 * H)
+    return _Targets(names, kp_index, vis, weights, uv, world_c, K, float(sigma_px), hips)
+
+
+def _fit(image_or_estimate, model, shape, settings: FitSettings, image_size) -> BodyFit:
+    import roma
+    import torch
+
+    from dwnb.body.anny_model import default_model
+
+    start = time.perf_counter()
+    estimate = image_or_estimate if isinstance(image_or_estimate, PoseEstimate) else estimate_pose(image_or_estimate)
+    model = model or default_model()
+    shape = model.as_shape(shape)
+    W, H = (estimate.width, estimate.height) if image_size is None else image_size
+
+    tg = _targets(estimate, model, settings, W, H)
+    names, kp_index, vis, weights, uv, world_c, K, sigma_px, hips = (
+        tg.names, tg.kp_index, tg.visibility, tg.weights, tg.uv, tg.world, tg.K, tg.sigma_px, tg.hips)
 
     # Initial pose, camera rotation (torso alignment with the world landmarks) and translation.
     dtype = torch.float64

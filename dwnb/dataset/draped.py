@@ -100,49 +100,33 @@ def _export_draped(garment, vertices, path: Path) -> None:
     dataclasses.replace(garment, vertices=np.asarray(vertices)).export(path)
 
 
-def draped_worker(spec: SampleSpec, folder: Path) -> dict:
-    from dwnb.body import make_body, named_pose
-    from dwnb.canonicalise import CANONICAL_BACKGROUND, canonical_camera
+def _drape_config(s: dict, max_edge: float):
+    """Dataset drapes: seams a few mm open are accepted (they do not show at these image
+    sizes; meta.json keeps the gap), stitch springs 5 N/mm."""
     from dwnb.core.cloth import SolverSettings
-    from dwnb.drape import DrapeConfig, DrapeError, drape, fit_waistbands, repose
-    from dwnb.mesh.garment import mesh_pattern
-    from dwnb.pattern import Pattern
-    from dwnb.core.render import RenderMesh, render
-    from dwnb.dataset.appearance import body_look, garment_look, random_background, random_lights, random_view
+    from dwnb.drape import DrapeConfig
 
-    meta = pattern_worker(spec, folder)
-    s = spec.settings
-    size = int(s.get("image_size", 256))
-    supersample = int(s.get("supersample", 2))
-    max_edge = float(s.get("max_edge", 2.0))
-    rng = np.random.default_rng([spec.seed, list(TEMPLATE_CLASSES).index(spec.garment_class), spec.index, 1])
-    shape = random_shape(rng)
-    pose_name = str(rng.choice(VIEW_POSES))
-    # The templates are sized for an average body; a design is scaled uniformly (seams
-    # keep matching) by the sampled body's girth over the default body's, so that it fits
-    # this body as it fits that one. The scaled pattern is the sample's pattern.
-    kind = kind_of_class(spec.garment_class)
-    base_scale = _fit_scale(shape, kind)
-    base = Pattern.load(folder / "pattern.json")
-    # Dataset drapes: seams a few mm open are accepted (they do not show at these image
-    # sizes; meta.json keeps the gap), stitch springs 5 N/mm.
-    config = DrapeConfig(max_edge=max_edge, max_settle_steps=int(s.get("max_settle_steps", 20)),
-                         settle_speed=float(s.get("settle_speed", 0.05)),
-                         pose_seconds=float(s.get("pose_seconds", 0.6)),
-                         max_open_gap=float(s.get("max_open_gap", 0.006)),
-                         # a pose step the solver cannot take is retried as two half steps, once
-                         max_pose_split=int(s.get("max_pose_split", 1)),
-                         settings=SolverSettings(max_step_seconds=float(s.get("max_step_seconds", 120.0)),
-                                                 spring_stiffness=float(s.get("spring_stiffness", 5000.0)),
-                                                 # a repose that needs more stages is given up early
-                                                 max_kinematic_stages=int(s.get("max_kinematic_stages", 16))))
-    t_body = make_body(shape, named_pose("t_pose"))
-    times = {}
-    t0 = time.perf_counter()
-    # Sizing, as a tailor would: the design scaled by girth (above), its waistbands
-    # lengthened to close around this body's waist (fit_waistbands), and where it still
-    # cannot be sewn on (a part tighter than the strain limit allows: thighs, crotch), one
-    # size up at a time (SIZE_UPS), up to the last. The pattern that sewed is the sample's.
+    return DrapeConfig(max_edge=max_edge, max_settle_steps=int(s.get("max_settle_steps", 20)),
+                       settle_speed=float(s.get("settle_speed", 0.05)),
+                       pose_seconds=float(s.get("pose_seconds", 0.6)),
+                       max_open_gap=float(s.get("max_open_gap", 0.006)),
+                       # a pose step the solver cannot take is retried as two half steps, once
+                       max_pose_split=int(s.get("max_pose_split", 1)),
+                       settings=SolverSettings(max_step_seconds=float(s.get("max_step_seconds", 120.0)),
+                                               spring_stiffness=float(s.get("spring_stiffness", 5000.0)),
+                                               # a repose that needs more stages is given up early
+                                               max_kinematic_stages=int(s.get("max_kinematic_stages", 16))))
+
+
+def _sew_sized(spec: SampleSpec, folder: Path, base, base_scale: float, t_body, config, max_edge: float):
+    """Sizing, as a tailor would: the design scaled by girth, its waistbands lengthened to
+    close around this body's waist (fit_waistbands), and where it still cannot be sewn on
+    (a part tighter than the strain limit allows: thighs, crotch), one size up at a time
+    (SIZE_UPS), up to the last. The pattern that sewed is the sample's (saved over the
+    sampled one). Returns the T-pose drape, its garment and the sizing record."""
+    from dwnb.drape import DrapeError, drape, fit_waistbands
+    from dwnb.mesh.garment import mesh_pattern
+
     attempts = []
     for up in SIZE_UPS:
         scale = base_scale * up
@@ -166,6 +150,63 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
         save_svg(pattern, folder / "pattern.svg")
         garment.export(folder / "garment_flat.obj")  # the flat mesh of the pattern as saved
         (folder / "garment_flat.stitches.json").write_text(_json.dumps(garment.stitches_json()) + "\n")
+    sizing = {"girth_scale": round(base_scale, 5), "size_up": up, "waistband_factor": round(band_factor, 5),
+              "failed_sizes": attempts}
+    return draped, garment, scale, sizing
+
+
+def _render_views(spec: SampleSpec, folder: Path, rng, posed, colours, look_kwargs: dict, size: int,
+                  supersample: int, made_by: str) -> list[dict]:
+    """spec.views random views of the posed drape over random backgrounds, with masks."""
+    from dwnb.core.render import RenderMesh, render
+    from dwnb.dataset.appearance import random_background, random_lights, random_view
+
+    body = posed.body
+    views = []
+    for k in range(spec.views):
+        cam, view_desc = random_view(rng, np.concatenate([body.vertices, posed.vertices]), size=size)
+        lights, ambient, light_desc = random_lights(rng, cam)
+        background, bg_desc = random_background(rng, size * supersample, size * supersample)
+        res = render([RenderMesh(body.vertices, body.faces, colors=colours),
+                      RenderMesh(posed.vertices, posed.faces, **look_kwargs)], cam, shading="phong",
+                     lights=lights, ambient=ambient, specular=float(rng.uniform(0.02, 0.2)),
+                     background=(0.5, 0.5, 0.5), supersample=supersample)
+        rgb = _composite(res, background, supersample)
+        _save_rgb(folder / f"view_{k}.png", rgb)
+        _mask_png(folder / f"view_{k}_mask.png", res.object_id, 1)
+        views.append({"image": f"view_{k}.png", "mask": f"view_{k}_mask.png", "camera": _camera_dict(cam),
+                      "view": view_desc, "light": light_desc, "background": bg_desc,
+                      "made_by": made_by + " rendered with dwnb.render (Embree), phong shading"})
+    return views
+
+
+def draped_worker(spec: SampleSpec, folder: Path) -> dict:
+    from dwnb.body import make_body, named_pose
+    from dwnb.canonicalise import CANONICAL_BACKGROUND, canonical_camera
+    from dwnb.core.render import RenderMesh, render
+    from dwnb.dataset.appearance import body_look, garment_look
+    from dwnb.dataset.layout import write_json
+    from dwnb.drape import DrapeError, repose
+    from dwnb.pattern import Pattern
+
+    meta = pattern_worker(spec, folder)
+    s = spec.settings
+    size = int(s.get("image_size", 256))
+    supersample = int(s.get("supersample", 2))
+    max_edge = float(s.get("max_edge", 2.0))
+    rng = np.random.default_rng([spec.seed, list(TEMPLATE_CLASSES).index(spec.garment_class), spec.index, 1])
+    shape = random_shape(rng)
+    pose_name = str(rng.choice(VIEW_POSES))
+    # The templates are sized for an average body; a design is scaled uniformly (seams
+    # keep matching) by the sampled body's girth over the default body's, so that it fits
+    # this body as it fits that one. The scaled pattern is the sample's pattern.
+    kind = kind_of_class(spec.garment_class)
+    base = Pattern.load(folder / "pattern.json")
+    config = _drape_config(s, max_edge)
+    t_body = make_body(shape, named_pose("t_pose"))
+    times = {}
+    t0 = time.perf_counter()
+    draped, garment, scale, sizing = _sew_sized(spec, folder, base, _fit_scale(shape, kind), t_body, config, max_edge)
     times["drape_tpose"] = time.perf_counter() - t0
     rep = draped.report
     if rep.intersecting_pairs or not rep.on_body:
@@ -198,29 +239,13 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
         repose_error = f"repose to {pose_name} failed ({exc}); views show the T-pose drape"
         posed, pose_name = draped, "t_pose"
     times["repose"] = time.perf_counter() - t0
-    prep = posed.report
     _export_draped(garment, posed.vertices, folder / "garment_posed.obj")
 
     t0 = time.perf_counter()
-    body = posed.body
-    colours = t_colours  # anny keeps its vertex order across poses: the same look
-    views = []
-    for k in range(spec.views):
-        cam, view_desc = random_view(rng, np.concatenate([body.vertices, posed.vertices]), size=size)
-        lights, ambient, light_desc = random_lights(rng, cam)
-        background, bg_desc = random_background(rng, size * supersample, size * supersample)
-        res = render([RenderMesh(body.vertices, body.faces, colors=colours),
-                      RenderMesh(posed.vertices, posed.faces, **look_kwargs)], cam, shading="phong",
-                     lights=lights, ambient=ambient, specular=float(rng.uniform(0.02, 0.2)),
-                     background=(0.5, 0.5, 0.5), supersample=supersample)
-        rgb = _composite(res, background, supersample)
-        _save_rgb(folder / f"view_{k}.png", rgb)
-        _mask_png(folder / f"view_{k}_mask.png", res.object_id, 1)
-        views.append({"image": f"view_{k}.png", "mask": f"view_{k}_mask.png", "camera": _camera_dict(cam),
-                      "view": view_desc, "light": light_desc, "background": bg_desc,
-                      "made_by": (f"garment_posed.obj (T-pose drape moved to {pose_name} by simulation)"
-                                  if repose_error is None else "garment_tpose.obj (T-pose drape: " + repose_error + ")")
-                                 + " rendered with dwnb.render (Embree), phong shading"})
+    made_by = (f"garment_posed.obj (T-pose drape moved to {pose_name} by simulation)" if repose_error is None
+               else "garment_tpose.obj (T-pose drape: " + repose_error + ")")
+    # anny keeps its vertex order across poses: the T-pose look colours the posed body
+    views = _render_views(spec, folder, rng, posed, t_colours, look_kwargs, size, supersample, made_by)
     times["render_views"] = time.perf_counter() - t0
 
     files = dict(meta["files"])
@@ -229,29 +254,26 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     files.update({
         "body.json": "anny shape (phenotypes) and the views' pose",
         "garment_tpose.obj": "the garment sewn and draped on the body in the T-pose (metres, y up, atlas UVs)",
-        "canonical.png": "canonical front view in the T-pose (dwnb.canonical.canonical_camera), plain background",
+        "canonical.png": "canonical front view in the T-pose (dwnb.canonicalise.canonical_camera), plain background",
         "canonical_mask.png": "its mask: 255 garment, 128 the rest of the person, 0 background",
         "garment_posed.obj": f"the T-pose drape moved into {pose_name} by simulation (dwnb.drape.repose)",
     })
     for v in views:
         files[v["image"]] = "a random view of the posed drape"
         files[v["mask"]] = "its mask: 255 garment, 128 the rest of the person, 0 background"
-    from dwnb.dataset.layout import write_json
-
     write_json(folder / "body.json", {"model": t_body.model, "shape": shape.to_dict(), "pose": pose_name,
                                       "height_m": round(t_body.height, 4)})
     meta.update({
         "files": files,
         "body": {"shape": shape.to_dict(), "pose": pose_name, "height_m": round(t_body.height, 4)},
         "pattern_scale": round(scale, 5),
-        "sizing": {"girth_scale": round(base_scale, 5), "size_up": up, "waistband_factor": round(band_factor, 5),
-                   "failed_sizes": attempts},
+        "sizing": sizing,
         "look": {"garment": look["description"], "body": body_desc},
         "canonical": {"image": "canonical.png", "mask": "canonical_mask.png",
                       "camera": _camera_dict(canonical_camera(t_body, size=size)),
                       "made_by": "garment_tpose.obj rendered with dwnb.render (Embree) through canonical_camera"},
         "views": views,
-        "drape": {"tpose": rep.to_dict(), "posed": prep.to_dict(), "max_edge_cm": max_edge,
+        "drape": {"tpose": rep.to_dict(), "posed": posed.report.to_dict(), "max_edge_cm": max_edge,
                   "repose_error": repose_error},
         "stage_seconds": {k: round(v, 3) for k, v in times.items()},
     })

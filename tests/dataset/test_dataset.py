@@ -9,7 +9,7 @@ from dwnb.dataset import dataset_stats, generate, read_index, split_of
 from dwnb.dataset.generate import finished_samples
 from dwnb.dataset.layout import SampleSpec, sample_dir
 from dwnb.dataset.torch_dataset import PatternDataset
-from dwnb.pattern.templates import TEMPLATE_CLASSES
+from dwnb.pattern.templates import TEMPLATE_CLASSES, load_template
 
 FAST = {"max_edge": 6.0}
 
@@ -33,7 +33,7 @@ def test_every_class_once_and_every_file_complete(tiny):
         for name in meta["files"]:
             assert (folder / name).is_file() and (folder / name).stat().st_size > 0, (row["sample_id"], name)
         assert meta["split"] == split_of(meta["class"], meta["index"], meta["seed"])
-        assert set(meta["parameters"]) == set(__import__("dwnb").templates.load_template(meta["class"]).parameters)
+        assert set(meta["parameters"]) == set(load_template(meta["class"]).parameters)
     items = PatternDataset(root)
     assert len(items) == 12 and items[0]["pattern"].problems() == []
     manifest = json.loads((root / "manifest.json").read_text())

@@ -23,7 +23,7 @@ from dwnb.pattern.export_pdf import PAPER_SIZES, PT_PER_CM, tile_grid
 from dwnb.pattern.flatten import flatten_bezier, panel_bounds
 from dwnb.pattern.layout import offset_polygon
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 FILES = sorted(glob.glob(str(ROOT / "dwnb/data/patterns/**/*.json"), recursive=True))
 IDS = [str(Path(f).relative_to(ROOT / "dwnb/data/patterns")) for f in FILES]
 SVG_NS = "{http://www.w3.org/2000/svg}"
