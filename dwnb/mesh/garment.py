@@ -220,6 +220,10 @@ def mesh_pattern(pattern: Pattern, max_edge: float = 1.0, min_angle: float = 20.
         owner.append(np.full(len(va), k))
     stitch_pairs = np.concatenate(pairs) if pairs else np.zeros((0, 2), dtype=np.int64)
     stitch_of_pair = np.concatenate(owner) if owner else np.zeros(0, dtype=np.int64)
+    # Two edges of one panel sewn together from the corner they share (a crotch or inseam
+    # point, a dart's tip) pair that corner with itself: it is sewn already, not a pair.
+    apart = stitch_pairs[:, 0] != stitch_pairs[:, 1]
+    stitch_pairs, stitch_of_pair = stitch_pairs[apart], stitch_of_pair[apart]
 
     return Garment(pattern, np.concatenate(vertices), np.concatenate(faces).astype(np.int64), np.concatenate(uv),
                    np.concatenate(face_panel), np.concatenate(vertex_panel), stitch_pairs.astype(np.int64),

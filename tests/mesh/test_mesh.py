@@ -147,6 +147,24 @@ def test_right_wrong_pairs_start_with_start():
     assert (p_plain[:, 1] == plain.edge_vertices[(s.b.panel, s.b.edge)][::-1]).all()
 
 
+def test_edges_sewn_from_their_shared_corner_pair_no_vertex_with_itself():
+    # a dart: edges 0 and 3 of one square panel meet at vertex 0 and are sewn together
+    # from that corner (a's start meets b's end), as a crotch point or an inseam is
+    data = {"pattern": {"panels": {"p": {
+        "vertices": [[0, 0], [20, 0], [20, 20], [0, 20]],
+        "edges": [{"endpoints": [0, 1]}, {"endpoints": [1, 2]}, {"endpoints": [2, 3]}, {"endpoints": [3, 0]}],
+        "translation": [0, 0, 0], "rotation": [0, 0, 0]}},
+        "stitches": [[{"panel": "p", "edge": 0}, {"panel": "p", "edge": 3}]]}}
+    g = mesh_pattern(pattern_from_dict(data), max_edge=5.0)
+    assert len(g.stitch_pairs) > 0 and (g.stitch_pairs[:, 0] != g.stitch_pairs[:, 1]).all()
+    assert len(g.stitch_of_pair) == len(g.stitch_pairs)
+    corner = g.edge_vertices[("p", 0)][0]
+    assert corner == g.edge_vertices[("p", 3)][-1] and corner not in g.stitch_pairs
+    from dwnb import ClothSolver
+
+    ClothSolver(g.vertices, g.faces, rest_positions=g.rest_positions, springs=g.stitch_pairs)  # accepted
+
+
 def test_default_resolution_shirt_size_and_quality():
     g = mesh_pattern(load_pattern(PACKAGE_PATTERNS / "garmentcode/shirt_mean_specification.json"))
     q = g.quality()
