@@ -215,7 +215,8 @@ class ProximityScene:
             raise ValueError(f"vertices: expected shape ({self._num_vertices[m]}, 3) for mesh {m}, got {V.shape}")
         self._scene.set_vertices(m, V)
 
-    def closest_points(self, points: ArrayLike, max_distance: float = np.inf, mesh_id: int | None = None) -> ClosestPoints:
+    def closest_points(self, points: ArrayLike, max_distance: float = np.inf,
+                       mesh_id: int | None = None) -> ClosestPoints:
         """Closest point on the scene (or on mesh `mesh_id` only) to each of `points` (n, 3)."""
         P = as_points(points, "points")
         if not max_distance >= 0:

@@ -5,10 +5,17 @@ Every function takes a numpy Generator, so a sample's look follows from its seed
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dwnb.core.camera import Camera
 from dwnb.core.render import Light
+
+if TYPE_CHECKING:
+    from dwnb.body.body import Body
+    from dwnb.mesh.garment import Garment
 
 __all__ = ["VIEW_KINDS", "garment_look", "body_look", "random_background", "random_lights", "random_view"]
 
@@ -37,7 +44,7 @@ def _random_colour(rng: np.random.Generator) -> np.ndarray:
     return _hsv(rng.uniform(), rng.uniform(0.15, 0.85), rng.uniform(0.25, 0.95))
 
 
-def garment_look(rng: np.random.Generator, garment) -> dict:
+def garment_look(rng: np.random.Generator, garment: Garment) -> dict:
     """RenderMesh keyword arguments for a garment: a solid colour (half the samples),
     stripes or checks of a random period in cm, laid on the panels' own 2D frame (so
     they follow the cut, as printed fabric does). Returns {"kind", "colors" or "uv" and
@@ -71,7 +78,7 @@ def garment_look(rng: np.random.Generator, garment) -> dict:
                             "period_cm": round(period, 2), "angle_deg": round(float(np.degrees(angle)), 1)}}
 
 
-def body_look(rng: np.random.Generator, body, garment_kind: str = "upper") -> tuple[np.ndarray, dict]:
+def body_look(rng: np.random.Generator, body: Body, garment_kind: str = "upper") -> tuple[np.ndarray, dict]:
     """(#V, 3) body vertex colours: a random skin tone, hair, shoes, and plain
     underclothes in a random dark or neutral colour where the garment leaves the
     body bare (shorts under an upper garment, a top above a lower one; the regions of
@@ -121,7 +128,8 @@ def random_lights(rng: np.random.Generator, camera: Camera) -> tuple[list[Light]
     return lights, ambient, {"lights": desc, "ambient": round(ambient, 3)}
 
 
-def random_view(rng: np.random.Generator, vertices, kind: str | None = None, size: int = 256) -> tuple[Camera, dict]:
+def random_view(rng: np.random.Generator, vertices: ArrayLike, kind: str | None = None,
+                size: int = 256) -> tuple[Camera, dict]:
     """A camera of one of VIEW_KINDS (random when None) framing ``vertices``: azimuth
     within 40 degrees of the front, the kind's elevation and roll, a random field of view."""
     if kind is None:

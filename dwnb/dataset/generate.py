@@ -20,7 +20,7 @@ from collections import Counter
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterable
 
 from dwnb._version import __version__
 from dwnb.pattern.templates import TEMPLATE_CLASSES
@@ -94,9 +94,10 @@ def _manifest(root: Path, classes, n, views, seed, worker, settings) -> None:
                       "splits": {"train": 0.7, "val": 0.2, "test": 0.1}, "runs": runs})
 
 
-def generate(out, classes="all", n: int = 1, views: int = 1, seed: int = 0, workers: int | None = None,
-             pool: str | None = None, retries: int = 2, worker: str = "pattern", settings: dict | None = None,
-             progress: Callable[[int, int, str], None] | None = None, retry_failed: bool = False) -> GenerateReport:
+def generate(out: str | Path, classes: str | Iterable[str] = "all", n: int = 1, views: int = 1, seed: int = 0,
+             workers: int | None = None, pool: str | None = None, retries: int = 2, worker: str = "pattern",
+             settings: dict | None = None, progress: Callable[[int, int, str], None] | None = None,
+             retry_failed: bool = False) -> GenerateReport:
     """Make ``n`` designs of each class in ``out`` (see the module doc)."""
     root = Path(out)
     classes = list(TEMPLATE_CLASSES) if classes in ("all", ["all"]) else list(classes)
@@ -154,7 +155,9 @@ def _collect(todo, submit, next_done, retries, progress):
     """Run every spec through ``submit(spec) -> handle``; ``next_done(handles)`` returns
     one finished (handle, row) pair. Failed samples are resubmitted up to ``retries``
     times, then recorded. Returns (rows, failed, retries used)."""
-    rows, failed, attempts = [], {}, Counter()
+    rows: list[dict] = []
+    failed: dict[str, str] = {}
+    attempts: Counter[str] = Counter()
     pending = {submit(s): s for s in todo}
     done = 0
     while pending:
@@ -223,6 +226,6 @@ def _run_ray(todo, root, worker, workers, retries, pool, progress):
             ray.shutdown()
 
 
-def finished_samples(root) -> list[dict]:
+def finished_samples(root: str | Path) -> list[dict]:
     """Index rows of the samples whose folder is complete (DONE present)."""
     return [r for r in read_index(root) if (Path(root) / r["path"] / "DONE").is_file()]

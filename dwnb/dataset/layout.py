@@ -64,11 +64,11 @@ def split_of(garment_class: str, index: int, seed: int) -> str:
     return SPLITS[-1][0]
 
 
-def sample_dir(root: Path, spec: SampleSpec) -> Path:
+def sample_dir(root: str | Path, spec: SampleSpec) -> Path:
     return Path(root) / "samples" / spec.garment_class / spec.sample_id
 
 
-def write_json(path: Path, data) -> None:
+def write_json(path: str | Path, data: object) -> None:
     """Write JSON atomically (a crash never leaves half a file)."""
     path = Path(path)
     tmp = path.with_name(path.name + f".tmp{os.getpid()}")
@@ -76,7 +76,7 @@ def write_json(path: Path, data) -> None:
     tmp.replace(path)
 
 
-def read_manifest(root: Path) -> dict:
+def read_manifest(root: str | Path) -> dict:
     path = Path(root) / "manifest.json"
     if not path.is_file():
         raise ValueError(f"{root}: not a dwnb dataset (no manifest.json)")
@@ -86,7 +86,7 @@ def read_manifest(root: Path) -> dict:
         raise ValueError(f"{path}: malformed manifest ({exc.msg})") from None
 
 
-def read_index(root: Path) -> list[dict]:
+def read_index(root: str | Path) -> list[dict]:
     """Finished samples, one dict per line of index.jsonl (a torn last line is ignored)."""
     path = Path(root) / "index.jsonl"
     if not path.is_file():

@@ -11,14 +11,14 @@ from dwnb.dataset.layout import read_manifest
 __all__ = ["dataset_stats"]
 
 
-def dataset_stats(root) -> dict:
+def dataset_stats(root: str | Path) -> dict:
     """Counts per class and split, failures, design rejections, generation time."""
     root = Path(root)
     manifest = read_manifest(root)
     rows = finished_samples(root)
-    by = defaultdict(Counter)
-    seconds = Counter()
-    rejections = defaultdict(Counter)
+    by: defaultdict[str, Counter[str]] = defaultdict(Counter)
+    seconds: Counter[str] = Counter()
+    rejections: defaultdict[str, Counter[str]] = defaultdict(Counter)
     for r in rows:
         by[r["class"]][r["split"]] += 1
         seconds[r["class"]] += r.get("seconds", 0.0)

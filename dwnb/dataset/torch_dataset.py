@@ -3,16 +3,20 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable, Iterable
 
 from dwnb.pattern import load_pattern
 from dwnb.dataset.generate import finished_samples
 
 __all__ = ["PatternDataset"]
 
-try:
+if TYPE_CHECKING:
     from torch.utils.data import Dataset as _Base
-except ImportError:  # pragma: no cover - torch is a core dependency once the body lands
-    _Base = object
+else:
+    try:
+        from torch.utils.data import Dataset as _Base
+    except ImportError:  # pragma: no cover - torch is a core dependency once the body lands
+        _Base = object
 
 
 class PatternDataset(_Base):
@@ -23,7 +27,8 @@ class PatternDataset(_Base):
     ``transform`` callable can turn it into tensors.
     """
 
-    def __init__(self, root, split: str | None = None, classes=None, transform=None):
+    def __init__(self, root: str | Path, split: str | None = None, classes: Iterable[str] | None = None,
+                 transform: Callable[[dict], Any] | None = None):
         if split not in (None, "train", "val", "test"):
             raise ValueError(f"split: must be 'train', 'val', 'test' or None, got {split!r}")
         self.root = Path(root)

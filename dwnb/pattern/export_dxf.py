@@ -129,7 +129,8 @@ def layout_to_dxf(layout: Layout, tolerance: float = _TOLERANCE):
     return doc
 
 
-def save_dxf(pattern: Pattern, path: str | Path, seam_allowance: float | None = None, tolerance: float = _TOLERANCE) -> Path:
+def save_dxf(pattern: Pattern, path: str | Path, seam_allowance: float | None = None,
+             tolerance: float = _TOLERANCE) -> Path:
     """Write ``pattern`` laid out flat as a DXF in mm to ``path``; return it.
     ``seam_allowance`` (cm) adds the cutting line; ``tolerance`` (cm) bounds the
     distance between a flattened Bezier and the true curve."""

@@ -204,7 +204,8 @@ def pattern_fields(data: object, name: str = "pattern") -> dict:
     if not isinstance(properties, dict):
         raise PatternError("'properties' must be an object")
     units = properties.get("units_in_meter", 100)
-    if isinstance(units, bool) or not isinstance(units, numbers.Real) or not float(units) > 0 or not math.isfinite(units):
+    if (isinstance(units, bool) or not isinstance(units, numbers.Real) or not float(units) > 0
+            or not math.isfinite(units)):
         raise PatternError(f"'properties.units_in_meter' must be a positive number, got {units!r}")
     coords = properties.get("curvature_coords", "relative")
     if coords not in ("relative", "absolute"):

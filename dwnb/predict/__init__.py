@@ -9,7 +9,7 @@ __all__ = ["PatternMetrics", "RetrievalPredictor", "chamfer_distance", "evaluate
            "outline_points"]
 
 
-def __getattr__(name):
+def __getattr__(name: str) -> type:
     # the retrieval predictor pulls torch and the image backbone: loaded on first use
     if name == "RetrievalPredictor":
         from dwnb.predict.retrieval import RetrievalPredictor

@@ -16,7 +16,7 @@ import contextlib
 import io
 from functools import lru_cache
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
@@ -37,7 +37,7 @@ def letterbox(image: np.ndarray, size: int = INPUT_SIZE, fill: int = 128) -> np.
     h, w = image.shape[:2]
     scale = size / max(h, w)
     nw, nh = max(1, round(w * scale)), max(1, round(h * scale))
-    resized = np.asarray(Image.fromarray(image).resize((nw, nh), Image.BILINEAR))
+    resized = np.asarray(Image.fromarray(image).resize((nw, nh), Image.Resampling.BILINEAR))
     out = np.full((size, size, 3), fill, np.uint8)
     y, x = (size - nh) // 2, (size - nw) // 2
     out[y:y + nh, x:x + nw] = resized
@@ -76,7 +76,7 @@ class ImageEncoder:
         arr = (arr - _MEAN) / _STD
         return torch.from_numpy(arr).permute(0, 3, 1, 2).contiguous()  # (B, 3, 224, 224)
 
-    def tokens(self, images) -> np.ndarray:
+    def tokens(self, images: np.ndarray | Sequence[np.ndarray]) -> np.ndarray:
         """(B, 49, 1280) float32 feature grid, row-major over the 7 x 7 cells."""
         import torch
 
@@ -90,7 +90,7 @@ class ImageEncoder:
                 out.append(f.flatten(2).transpose(1, 2).numpy())  # (b, 49, 1280)
         return np.concatenate(out).astype(np.float32)
 
-    def embed(self, images) -> np.ndarray:
+    def embed(self, images: np.ndarray | Sequence[np.ndarray]) -> np.ndarray:
         """(B, 1280) float32 unit vectors: the mean of the feature grid, L2-normalised."""
         t = self.tokens(images).mean(axis=1)
         return t / np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-12)

@@ -32,17 +32,19 @@ cubic and circle edges.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from dwnb.pattern import Pattern
+from dwnb.pattern import Panel, Pattern
 
 __all__ = ["outline_points", "panel_shape_l2", "match_panels", "evaluate_patterns", "PatternMetrics",
            "chamfer_distance", "rotation_quaternion"]
 
 
-def outline_points(panel) -> np.ndarray:
+def outline_points(panel: Panel) -> np.ndarray:
     """(2N + 1, 2) cm: start vertex, then per edge its control point and end point."""
     pts = [panel.vertices[panel.edges[0].start]]
     for i, e in enumerate(panel.edges):
@@ -57,7 +59,7 @@ def _centred(points: np.ndarray) -> np.ndarray:
     return points - points.mean(axis=0)
 
 
-def panel_shape_l2(true_panel, predicted_panel=None) -> float:
+def panel_shape_l2(true_panel: Panel, predicted_panel: Panel | None = None) -> float:
     """Mean distance (cm) between the centred 2N+1 outline points of two panels."""
     t = _centred(outline_points(true_panel))
     p = np.zeros((0, 2)) if predicted_panel is None else _centred(outline_points(predicted_panel))
@@ -83,7 +85,7 @@ def match_panels(truth: Pattern, prediction: Pattern, method: str = "auto") -> t
     return {tn[r]: pn[c] for r, c in zip(rows, cols)}, "hungarian"
 
 
-def rotation_quaternion(degrees) -> np.ndarray:
+def rotation_quaternion(degrees: Iterable[float]) -> np.ndarray:
     """Unit quaternion (w, x, y, z) of XYZ Euler angles in degrees (R = Rz Ry Rx)."""
     x, y, z = (math.radians(a) / 2 for a in degrees)
     qx = np.array([math.cos(x), math.sin(x), 0, 0])
@@ -121,7 +123,7 @@ class PatternMetrics:
 
 def _one(truth: Pattern, prediction: Pattern, method: str) -> dict:
     mapping, used = match_panels(truth, prediction, method)
-    shapes = [panel_shape_l2(truth.panels[t], prediction.panels.get(mapping.get(t))) if t in mapping
+    shapes = [panel_shape_l2(truth.panels[t], prediction.panels.get(mapping[t])) if t in mapping
               else panel_shape_l2(truth.panels[t]) for t in truth.panel_order]
     edges_ok = [len(truth.panels[t].edges) == len(prediction.panels[p].edges) for t, p in mapping.items()]
     rot, trans = [], []
@@ -154,7 +156,7 @@ def _mean(values) -> float:
     return float(np.mean(values)) if values else float("nan")
 
 
-def evaluate_patterns(predictions, truths, match: str = "auto") -> PatternMetrics:
+def evaluate_patterns(predictions: Iterable[Pattern], truths: Iterable[Pattern], match: str = "auto") -> PatternMetrics:
     """Metrics of predicted patterns against true ones (two equally long sequences)."""
     predictions, truths = list(predictions), list(truths)
     if len(predictions) != len(truths):
@@ -180,7 +182,8 @@ def evaluate_patterns(predictions, truths, match: str = "auto") -> PatternMetric
     )
 
 
-def chamfer_distance(vertices_a, faces_a, vertices_b, faces_b, samples: int = 10_000, seed: int = 0) -> float:
+def chamfer_distance(vertices_a: ArrayLike, faces_a: ArrayLike, vertices_b: ArrayLike, faces_b: ArrayLike,
+                     samples: int = 10_000, seed: int = 0) -> float:
     """Symmetric mean squared nearest-neighbour distance (m^2) between ``samples``
     area-uniform surface samples of two meshes (metres)."""
     import trimesh

@@ -28,11 +28,16 @@ import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dwnb.body import Body
 from dwnb.stages import PatternPrediction, PredictInput
+
+if TYPE_CHECKING:
+    from dwnb.core.camera import Camera
 
 __all__ = ["RetrievalIndex", "RetrievalPredictor", "skeleton_features", "garment_crop", "silhouette",
            "landmarks_from_body", "build_index", "DEFAULT_INDEX", "SKELETON_FEATURES"]
@@ -124,7 +129,7 @@ def _crop(img, m, margin):
     return img[max(vv.min() - pad, 0):min(vv.max() + pad + 1, h), max(uu.min() - pad, 0):min(uu.max() + pad + 1, w)]
 
 
-def landmarks_from_body(body, camera) -> np.ndarray:
+def landmarks_from_body(body: Body, camera: Camera) -> np.ndarray:
     """(33, 2) mediapipe-ordered pixel landmarks of a body seen through a camera, from
     the body's COCO keypoints (landmarks anny has no keypoint for stay at the nearest
     one it has: inner and outer eye corners at the eye, mouth at the nose, hand points
@@ -167,7 +172,7 @@ class RetrievalIndex:
     _ARRAYS = ("heights_cm", "girths_cm", "canonical_rgb", "canonical_mask", "canonical_skeleton", "views_rgb",
                "views_mask", "views_skeleton", "view_valid")
 
-    def save(self, path) -> Path:
+    def save(self, path: str | Path) -> Path:
         from safetensors.numpy import save_file
 
         path = Path(path)
@@ -184,7 +189,7 @@ class RetrievalIndex:
         return path
 
     @classmethod
-    def load(cls, path=None) -> "RetrievalIndex":
+    def load(cls, path: str | Path | None = None) -> "RetrievalIndex":
         from safetensors.numpy import load_file
 
         path = Path(path or DEFAULT_INDEX)
@@ -202,7 +207,7 @@ class RetrievalIndex:
         return cls(tuple(meta["sample_ids"]), tuple(meta["classes"]), tuple(meta["patterns"]), info=meta["info"],
                    **kw)
 
-    def subset(self, keep) -> "RetrievalIndex":
+    def subset(self, keep: ArrayLike) -> "RetrievalIndex":
         keep = np.asarray(keep)
         pick = lambda t: tuple(t[i] for i in np.flatnonzero(keep)) if keep.dtype == bool else tuple(t[i] for i in keep)
         return RetrievalIndex(pick(self.sample_ids), pick(self.classes), pick(self.patterns),
@@ -220,7 +225,8 @@ class _Embedder:
         return e[0], e[1]
 
 
-def build_index(dataset_dir, split: str = "train", progress=None, max_views: int = 4) -> RetrievalIndex:
+def build_index(dataset_dir: str | Path, split: str = "train", progress: Callable[[int, int], object] | None = None,
+                max_views: int = 4) -> RetrievalIndex:
     """An index over the finished samples of ``split`` in a dataset made by the ``draped`` worker."""
     from PIL import Image
 
@@ -307,7 +313,7 @@ class RetrievalPredictor:
         self.k = int(k)
         sk = np.concatenate([self.index.canonical_skeleton, self.index.views_skeleton[self.index.view_valid]])
         self._mu, self._sd = sk.mean(0), sk.std(0) + 1e-6
-        self._emb = None
+        self._emb: _Embedder | None = None
 
     def _embed(self, image, mask):
         if self._emb is None:
@@ -320,6 +326,8 @@ class RetrievalPredictor:
         terms = {}
         sk_terms = []
         if query.canonical is not None:
+            if query.canonical_mask is None:
+                raise ValueError("query: the canonical image needs its garment mask (canonical_mask)")
             a, b = self._embed(query.canonical, query.canonical_mask)
             terms["canonical_rgb"] = 1 - ix.canonical_rgb @ a
             terms["canonical_mask"] = 1 - ix.canonical_mask @ b
@@ -327,6 +335,8 @@ class RetrievalPredictor:
                 f = (skeleton_features(query.canonical_mask, query.canonical_landmarks) - self._mu) / self._sd
                 sk_terms.append(np.linalg.norm((ix.canonical_skeleton - self._mu) / self._sd - f, axis=1))
         if query.photo is not None:
+            if query.photo_mask is None:
+                raise ValueError("query: the photo needs its garment mask (photo_mask)")
             a, b = self._embed(query.photo, query.photo_mask)
             big = np.where(ix.view_valid, 0.0, np.inf)
             terms["photo_rgb"] = (1 - ix.views_rgb @ a + big).min(1)
@@ -352,8 +362,10 @@ class RetrievalPredictor:
         pattern = pattern_from_dict(self.index.patterns[best], name=self.index.sample_ids[best])
         factor = 1.0
         if body is not None:
-            from dwnb.body import measure
+            from dwnb.body import Shape, measure
 
+            if not isinstance(body.shape, Shape):
+                raise ValueError(f"body: scaling to the body needs an anny body (a Shape), got a {body.model!r} body")
             m = measure(body.shape)
             ratio_h = m.height / float(self.index.heights_cm[best])
             ratio_g = (m.bust + m.waist + m.hips) / 3 / float(self.index.girths_cm[best])
