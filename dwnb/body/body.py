@@ -7,12 +7,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Union
+from typing import TYPE_CHECKING, Union
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from dwnb.body.poses import Pose
+
+if TYPE_CHECKING:
+    from dwnb.body.smplx_model import SmplxShape
 
 __all__ = ["Body", "Shape", "PHENOTYPES", "SIMULATION_PART"]
 
@@ -95,7 +98,7 @@ class Body:
     joint_names: tuple
     keypoints: np.ndarray
     keypoint_names: tuple
-    shape: object
+    shape: Shape | SmplxShape
     pose: Pose
     model: str
 

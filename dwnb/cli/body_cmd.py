@@ -5,7 +5,7 @@ import argparse
 from pathlib import Path
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     from dwnb.body.poses import pose_names
 
     p = sub.add_parser("body", help="write a posed body mesh (anny), optionally from measurements")

@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("cache", help="build anny's body-model cache (once per machine; minutes)")
     p.add_argument("--clear", action="store_true", help="delete the cache first")
     p.set_defaults(func=run)

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("dataset", help="generate or inspect a dataset of sampled, meshed garments")
     psub = p.add_subparsers(dest="dataset_command", metavar="ACTION")
     psub.required = True

@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("drape", help="sew a pattern around a body and drape it into a pose (slow: see docs/drape.md)")
     p.add_argument("spec", type=Path, help="pattern JSON file")
     p.add_argument("--height", type=float, default=None, metavar="CM", help="body height (default 170 cm)")
@@ -49,6 +49,7 @@ def run(args: argparse.Namespace) -> int:
                                visual=trimesh.visual.TextureVisuals(uv=g.atlas_uv()), process=False)
         mesh.export(args.out / f"{name}.glb")
         obj = mesh.export(file_type="obj", include_texture=True, write_texture=False)
+        assert isinstance(obj, str)  # trimesh writes OBJ as text
         (args.out / f"{name}.obj").write_text(
             "\n".join(l for l in obj.splitlines() if not l.startswith(("mtllib", "usemtl"))) + "\n")
     result.body.save(args.out / "body.obj", part="body")

@@ -5,7 +5,7 @@ import argparse
 import sys
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     from dwnb.predict.retrieval import DEFAULT_INDEX
 
     p = sub.add_parser("index", help="build the retrieval baseline's index from a generated dataset")

@@ -11,7 +11,7 @@ from dwnb.mesh.garment import mesh_pattern
 from dwnb.pattern import load_pattern
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("mesh", help="triangulate every panel and write the garment mesh with its stitch pairs")
     p.add_argument("spec", type=Path, help="pattern JSON file")
     p.add_argument("--max-edge", type=float, default=1.0, metavar="CM", help="longest triangle edge (default 1 cm)")

@@ -10,7 +10,7 @@ from dwnb.pattern import PatternError, load_pattern
 GATHER_REPORT = 1.01  # seams whose sides differ by more than 1% are listed as gathers
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("pattern", help="check, export or convert a sewing pattern (GarmentCode or NeuralTailor JSON)")
     psub = p.add_subparsers(dest="pattern_command", metavar="ACTION")
     psub.required = True
@@ -55,7 +55,7 @@ def check(args: argparse.Namespace) -> int:
           f"{len(pattern.stitches)} stitches, total seam length {pattern.total_seam_length():.1f} cm, "
           f"fabric area {pattern.area():.0f} cm^2")
     for name, panel in pattern.panels.items():
-        kinds = {}
+        kinds: dict[str, int] = {}
         for e in panel.edges:
             kinds[e.curve.kind] = kinds.get(e.curve.kind, 0) + 1
         kind_text = ", ".join(f"{n} {k}" for k, n in sorted(kinds.items()))

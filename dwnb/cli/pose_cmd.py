@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("pose", help="estimate the pose in a photo (mediapipe) and fit the body and camera to it")
     p.add_argument("image", type=Path, metavar="IMAGE", help="a photo of one person (PNG, JPEG, ...)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR",

@@ -13,7 +13,7 @@ from dwnb.core.render import RenderMesh, render
 PALETTE = [(0.87, 0.72, 0.62), (0.25, 0.45, 0.75), (0.80, 0.30, 0.30), (0.35, 0.65, 0.40), (0.85, 0.70, 0.25)]
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("render", help="render meshes to an image from a camera that frames them")
     p.add_argument("meshes", type=Path, nargs="+", metavar="MESH", help="OBJ/GLB/PLY/STL files (body first)")
     p.add_argument("--out", type=Path, required=True, metavar="FILE", help="image.png (or .jpg)")

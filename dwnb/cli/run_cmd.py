@@ -9,7 +9,7 @@ from pathlib import Path
 CANONICALISERS = ("offline", "gemini", "openai")
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("run", help="photo -> sewing pattern and draped garment (the whole pipeline, offline by default)")
     p.add_argument("image", type=Path, help="photo of a dressed person (PNG, JPEG, ...)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR")

@@ -71,7 +71,7 @@ class PatternEditor(widgets.HBox):
         self.export_button = widgets.Button(description="Export")
         self.export_button.add_class("dwnb-export-button")
         self.status = widgets.HTML()
-        self.view3d = None
+        self.view3d: GarmentView | None = None
 
         sections = widgets.Accordion(children=[widgets.VBox([self.panels, self.edges]), self.parameters],
                                      titles=("panel", "design parameters"), selected_index=0)

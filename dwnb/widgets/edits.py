@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dwnb.pattern import CircleArc, CubicBezier, Panel, PatternError, QuadraticBezier, Straight
 
@@ -71,7 +72,7 @@ def scale_panel(panel: Panel, width: float = 1.0, height: float = 1.0) -> Panel:
     return _keep_circles(out, panel.vertices)
 
 
-def move_vertex(panel: Panel, vertex: int, offset) -> Panel:
+def move_vertex(panel: Panel, vertex: int, offset: ArrayLike) -> Panel:
     """A copy of ``panel`` with corner ``vertex`` moved by ``offset`` (dx, dy) cm."""
     if not 0 <= vertex < len(panel.vertices):
         raise PatternError(f"no vertex {vertex} (the panel has {len(panel.vertices)})", panel.name)

@@ -18,7 +18,8 @@ def file_stem(name: str) -> str:
     return stem or "pattern"
 
 
-def export_design(pattern: Pattern, garment: Garment | None, folder, seam_allowance: float | None = None) -> list[Path]:
+def export_design(pattern: Pattern, garment: Garment | None, folder: str | Path,
+                  seam_allowance: float | None = None) -> list[Path]:
     """Write ``pattern`` as GarmentCode JSON, SVG and DXF (true to scale, cm) and, when
     given, ``garment`` as OBJ (metres), into ``folder`` (created if missing), each
     named after the pattern. Returns the paths written."""

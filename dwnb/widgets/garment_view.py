@@ -2,6 +2,8 @@
 has in the pattern drawing, with the stitch pairs as segments in their stitch's colour."""
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from dwnb.mesh.garment import Garment
@@ -29,10 +31,10 @@ def stitch_lines(garment: Garment) -> LineData:
 class GarmentView(MeshView):
     """A MeshView of a Garment; ``update(garment)`` redraws it, keeping the camera."""
 
-    def __init__(self, garment: Garment, stitches: bool = True, **options):
+    def __init__(self, garment: Garment, stitches: bool = True, **options: Any):
         super().__init__(line_label="stitches", **options)
         self.show_lines.value = stitches
-        self.garment = None
+        self.garment: Garment | None = None
         self.update(garment, reframe=True)
 
     def update(self, garment: Garment, reframe: bool = False) -> None:

@@ -5,11 +5,12 @@ import io
 
 import ipywidgets as widgets
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["ImageView", "image_to_png"]
 
 
-def image_to_png(image) -> bytes:
+def image_to_png(image: ArrayLike) -> bytes:
     """PNG bytes of an image array.
 
     image  H by W (grey or mask), H by W by 1, H by W by 3 (RGB) or H by W by 4 (RGBA);
@@ -42,7 +43,7 @@ class ImageView(widgets.VBox):
     width  display width in pixels (None: the image's own size, at most the widget's width)
     """
 
-    def __init__(self, image, caption: str = "", width: int | None = None):
+    def __init__(self, image: ArrayLike, caption: str = "", width: int | None = None):
         self.image = widgets.Image(format="png", layout=widgets.Layout(
             width=f"{int(width)}px" if width else None, max_width="100%", height="auto"))
         self.caption = widgets.HTML(caption)
@@ -50,6 +51,6 @@ class ImageView(widgets.VBox):
         self.add_class("dwnb-image-view")
         self.update(image)
 
-    def update(self, image) -> None:
+    def update(self, image: ArrayLike) -> None:
         self.image.value = image_to_png(image)
         self.shape = np.asarray(image).shape

@@ -4,6 +4,7 @@ Everything is in dwnb's 3D frame: metres, y up, the body facing +z.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -101,7 +102,7 @@ def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return out
 
 
-def bounding_sphere(meshes, lines=None) -> tuple[np.ndarray, float]:
+def bounding_sphere(meshes: Iterable[MeshData], lines: LineData | None = None) -> tuple[np.ndarray, float]:
     """Centre (3,) and radius (m) of a sphere around the axis-aligned box of every
     vertex and segment end; a unit sphere at the origin when there is nothing."""
     points = [m.vertices for m in meshes if len(m.vertices)]

@@ -28,6 +28,7 @@ FOV = 35.0  # degrees, vertical: little perspective distortion on a body-sized s
 
 def mesh_geometry(mesh: MeshData) -> three.BufferGeometry:
     """BufferGeometry with position, normal, color (#V by 3 float32) and index (3#F uint32)."""
+    assert mesh.colours is not None  # MeshData fills colours in from colour
     return three.BufferGeometry(attributes={
         "position": three.BufferAttribute(mesh.vertices.astype(np.float32), normalized=False),
         "normal": three.BufferAttribute(vertex_normals(mesh.vertices, mesh.faces).astype(np.float32),
@@ -39,6 +40,7 @@ def mesh_geometry(mesh: MeshData) -> three.BufferGeometry:
 
 def line_geometry(lines: LineData) -> three.BufferGeometry:
     """BufferGeometry with position and color (2#S by 3 float32), two points per segment."""
+    assert lines.colours is not None  # LineData fills colours in from colour
     return three.BufferGeometry(attributes={
         "position": three.BufferAttribute(lines.segments.reshape(-1, 3).astype(np.float32), normalized=False),
         "color": three.BufferAttribute(np.repeat(lines.colours, 2, axis=0).astype(np.float32), normalized=False),

@@ -50,7 +50,7 @@ def pattern_markup(pattern: Pattern, highlight: str | None = None, seam_allowanc
     root.set("preserveAspectRatio", "xMidYMid meet")
     root.set("style", f"width:100%;height:auto;max-height:{int(max_height)}px")
     for el in root.iter():
-        width = _SCREEN_WIDTHS.get(el.get("class"))
+        width = _SCREEN_WIDTHS.get(el.get("class", ""))
         if width is not None:  # line widths in screen pixels, whatever the drawing's scale
             el.set("stroke-width", str(width))
             el.set("vector-effect", "non-scaling-stroke")

@@ -28,7 +28,7 @@ class PatternView(widgets.HBox):
         self.seam_allowance = seam_allowance
         super().__init__([self.svg, self.info], layout=widgets.Layout(width="100%"))
         self.add_class("dwnb-pattern-view")
-        self.pattern = None
+        self.pattern: Pattern | None = None
         self.update(pattern, highlight)
 
     def update(self, pattern: Pattern, highlight: str | None = None) -> None:

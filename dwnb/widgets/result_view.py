@@ -9,6 +9,7 @@ are the 3D views on their own.
 from __future__ import annotations
 
 import html
+from typing import Any
 
 import ipywidgets as widgets
 import numpy as np
@@ -16,6 +17,7 @@ import numpy as np
 from dwnb.body import Body
 from dwnb.drape import DrapeResult
 from dwnb.pipeline import PipelineResult
+from dwnb.stages import Segmentation
 from dwnb.widgets.colours import panel_colour, hex_to_rgb
 from dwnb.widgets.image_view import ImageView
 from dwnb.widgets.mesh_data import MeshData
@@ -44,7 +46,7 @@ def drape_meshes(result: DrapeResult) -> list[MeshData]:
     return out
 
 
-def mask_overlay(image: np.ndarray, seg) -> np.ndarray:
+def mask_overlay(image: np.ndarray, seg: Segmentation) -> np.ndarray:
     """The photo dimmed outside the person, upper garment tinted blue, lower orange."""
     img = np.asarray(image, np.float64) / 255
     out = img * 0.35 + 0.65 * np.where(seg.person[..., None], img, 1.0)
@@ -58,7 +60,7 @@ def mask_overlay(image: np.ndarray, seg) -> np.ndarray:
 class BodyView(MeshView):
     """A body in 3D."""
 
-    def __init__(self, body: Body, **options):
+    def __init__(self, body: Body, **options: Any):
         if not isinstance(body, Body):
             raise TypeError(f"body: expected a dwnb Body, got {type(body).__name__}")
         super().__init__([body_mesh(body)], **options)
@@ -68,7 +70,7 @@ class BodyView(MeshView):
 class DrapeView(widgets.VBox):
     """A drape: the body and the garments in 3D, and the drape's report."""
 
-    def __init__(self, result: DrapeResult, body: bool = True, **options):
+    def __init__(self, result: DrapeResult, body: bool = True, **options: Any):
         if not isinstance(result, DrapeResult):
             raise TypeError(f"result: expected a DrapeResult, got {type(result).__name__}")
         garments = drape_meshes(result)

@@ -8,6 +8,7 @@ its own module, imported by this package's ``__init__``.
 from __future__ import annotations
 
 from functools import singledispatch
+from typing import Any
 
 __all__ = ["show", "supported_types"]
 
@@ -18,7 +19,7 @@ def supported_types() -> list[str]:
 
 
 @singledispatch
-def show(obj, **options):
+def show(obj: object, **options: Any):
     """The ipywidgets view of ``obj`` (a Pattern, a Garment, ...); display it as the
     last expression of a cell. ``options`` go to the view's constructor."""
     raise TypeError(f"show: no view for {type(obj).__name__} objects; "

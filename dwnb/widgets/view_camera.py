@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["VIEW_DIRECTION", "look_at_quaternion", "frame_sphere"]
 
@@ -17,7 +18,7 @@ VIEW_DIRECTION = np.array([math.sin(math.radians(20)) * math.cos(math.radians(15
 UP = np.array([0.0, 1.0, 0.0])
 
 
-def look_at_quaternion(eye, target, up=UP) -> np.ndarray:
+def look_at_quaternion(eye: ArrayLike, target: ArrayLike, up: ArrayLike = UP) -> np.ndarray:
     """(4,) quaternion (x, y, z, w) turning a camera at ``eye`` (which looks down its
     own -z, with +y up, as three.js cameras do) towards ``target``."""
     eye, target, up = (np.asarray(a, dtype=float) for a in (eye, target, up))
@@ -46,8 +47,8 @@ def look_at_quaternion(eye, target, up=UP) -> np.ndarray:
     return q / np.linalg.norm(q)
 
 
-def frame_sphere(centre, radius: float, fov: float, aspect: float, direction=VIEW_DIRECTION,
-                 margin: float = 1.1) -> tuple[np.ndarray, float]:
+def frame_sphere(centre: ArrayLike, radius: float, fov: float, aspect: float,
+                 direction: ArrayLike = VIEW_DIRECTION, margin: float = 1.1) -> tuple[np.ndarray, float]:
     """Camera position (3,) and distance (m) at which a sphere fits a perspective view
     of vertical field of view ``fov`` (degrees) and ``aspect`` (width / height)."""
     if radius <= 0 or not 0 < fov < 180 or aspect <= 0:
