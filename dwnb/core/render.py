@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike
 
 from dwnb import _core
 from dwnb.core.camera import Camera
-from dwnb.core.proximity import as_mesh, as_points
+from dwnb.core.arrays import as_mesh, as_points
 
 if TYPE_CHECKING:
     import trimesh  # only duck-typed at run time
