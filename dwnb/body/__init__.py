@@ -8,7 +8,8 @@ or interpolation (`interpolate_poses`). docs/body.md has the conventions.
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Callable
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 from dwnb.body.body import PHENOTYPES, SIMULATION_PART, Body, Shape, ShapeLike
 from dwnb.body import measurements as _measurements

@@ -19,8 +19,9 @@ Bones no joint drives (toes, fingers, twist bones) keep their T-basis delta.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import lru_cache
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -216,7 +217,7 @@ class AnnyModel:
             self._default_shape = shape_for_height(self, 170.0)
         return self._default_shape
 
-    def rest_vertices(self, phenotypes: "torch.Tensor") -> "torch.Tensor":
+    def rest_vertices(self, phenotypes: torch.Tensor) -> "torch.Tensor":
         """(B, #V, 3) unposed vertices in anny's frame (metres, z up) for (B, 6) phenotypes."""
         coeffs = self._coefficients(phenotypes)
         return self.anny.get_rest_vertices(coeffs)
@@ -226,7 +227,7 @@ class AnnyModel:
         return self.anny._get_phenotype_blendshape_coefficients(phenotypes, z, z)
 
     # --- posing -------------------------------------------------------------------
-    def deltas(self, rotations: "torch.Tensor") -> "torch.Tensor":
+    def deltas(self, rotations: torch.Tensor) -> "torch.Tensor":
         """(B, 104, 4, 4) anny local-ref deltas for (B, 22, 3, 3) joint rotations (dwnb axes, relative to the T-pose)."""
         import roma
         import torch
@@ -243,7 +244,7 @@ class AnnyModel:
         H[..., 3, 3] = 1.0
         return H
 
-    def floor(self, phenotypes: "torch.Tensor") -> "torch.Tensor":
+    def floor(self, phenotypes: torch.Tensor) -> "torch.Tensor":
         """(B,) the height, in metres, of anny's origin (the root bone's head) above the
         soles of the T-pose body of (B, 6) `phenotypes`: the y shift into dwnb's frame.
         A constant for autograd (the floor moves with shape, not with pose)."""
@@ -256,8 +257,8 @@ class AnnyModel:
             v = self.anny.get_skinned_vertices(rest["rest_vertices"], transforms)
             return -v[..., 2].min(dim=1).values
 
-    def forward(self, phenotypes: "torch.Tensor", rotations: "torch.Tensor", vertices: bool = True,
-                floor: "torch.Tensor" | None = None) -> dict:
+    def forward(self, phenotypes: torch.Tensor, rotations: torch.Tensor, vertices: bool = True,
+                floor: torch.Tensor | None = None) -> dict:
         """The differentiable model. phenotypes (B, 6) in [0, 1]; rotations (B, 22, 3, 3)
         joint rotations in dwnb axes relative to the T-pose; floor (B,) the y shift
         (default self.floor(phenotypes)). Returns a dict of torch tensors in dwnb's
@@ -278,7 +279,7 @@ class AnnyModel:
             out["vertices"] = v @ self.C.T + shift[:, None]
         return out
 
-    def prepare(self, phenotypes: "torch.Tensor", floor: "torch.Tensor" | None = None) -> dict:
+    def prepare(self, phenotypes: torch.Tensor, floor: torch.Tensor | None = None) -> dict:
         """What posing needs from a shape, computed once: the rest model, the keypoint
         moments and the floor shift, for (B, 6) phenotypes (differentiable)."""
         floor = self.floor(phenotypes) if floor is None else floor
@@ -288,7 +289,7 @@ class AnnyModel:
         return {"rest_bone_poses": rest["rest_bone_poses"], "rest_vertices": rest["rest_vertices"],
                 "moments": self._keypoint_moments(rest["rest_vertices"]), "floor": floor, "shift": shift}
 
-    def keypoints(self, prepared: dict, rotations: "torch.Tensor") -> "torch.Tensor":
+    def keypoints(self, prepared: dict, rotations: torch.Tensor) -> "torch.Tensor":
         """(B, #K, 3) keypoints in dwnb's frame for (B, 22, 3, 3) joint rotations, from prepare()'s output.
         Cheap (no vertex is skinned): the fitting calls it every iteration."""
         transforms, _ = self.anny.get_bone_transforms(self.deltas(rotations), prepared["rest_bone_poses"])

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import TYPE_CHECKING, Union
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -67,7 +67,7 @@ class Shape:
 
 # What the body models take as a shape: a Shape, a {phenotype: value} dict, or None
 # for the model's default body (the SMPL-X backend takes its own SmplxShape).
-ShapeLike = Union[Shape, dict[str, float], None]
+ShapeLike = Shape | dict[str, float] | None
 
 
 def _frozen(a, dtype, shape_tail, name):

@@ -15,8 +15,8 @@ import os
 import shutil
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 __all__ = ["cache_dir", "anny_cache_dir", "anny_cache_present", "clear_anny_cache", "ensure_anny_cache", "import_anny",
            "ANNY_CONFIG", "ANNY_VERSION"]

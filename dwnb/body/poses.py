@@ -15,7 +15,7 @@ with positive rotations about x; hips flex (thigh forwards) with negative ones.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping, Union
+from typing import Mapping
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -203,7 +203,7 @@ def named_pose(name: str) -> Pose:
 
 # What the body models take as a pose: a Pose, a library name, a {joint: rotation}
 # mapping (rotvecs or matrices), or None for the A-pose.
-PoseLike = Union[Pose, str, Mapping[str, ArrayLike], None]
+PoseLike = Pose | str | Mapping[str, ArrayLike] | None
 
 
 def as_pose(pose: PoseLike) -> Pose:

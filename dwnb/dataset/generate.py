@@ -17,10 +17,11 @@ import os
 import time
 import traceback
 from collections import Counter
+from collections.abc import Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Callable
 
 from dwnb._version import __version__
 from dwnb.pattern.templates import TEMPLATE_CLASSES
