@@ -87,7 +87,10 @@ def test_seams_are_consistent_and_do_not_twist(pattern_file, coarse_garments):
         fa, fb = fractions[(s.a.panel, s.a.edge)], fractions[(s.b.panel, s.b.edge)]
         np.testing.assert_allclose(fa, fb if s.right_wrong else 1 - fb[::-1], atol=1e-12)
         pairs = g.stitch_pairs[g.stitch_of_pair == k]
-        assert (pairs[:, 0] == va).all() and (pairs[:, 1] == vb[::-1]).all()
+        expected = np.stack([va, vb if s.right_wrong else vb[::-1]], axis=1)
+        # a corner two edges of one panel share and are sewn from pairs with itself: no pair
+        expected = expected[expected[:, 0] != expected[:, 1]]
+        assert pairs.shape == expected.shape and (pairs == expected).all()
     # Weld the seams: the sewn garment must be a consistently oriented surface,
     # i.e. no directed edge appears twice (a twisted seam would repeat them).
     parent = np.arange(g.num_vertices)
