@@ -9,30 +9,17 @@
 #include <string>
 
 #include "bindings/bindings.hpp"
+#include "bindings/ndarray.hpp"
 #include "mesh/triangulate_panel.hpp"
 
 namespace nb = nanobind;
 
 namespace dwnb::bindings {
 
-using Points2 = nb::ndarray<const double, nb::shape<-1, 2>, nb::c_contig, nb::device::cpu>;
-
-static nb::ndarray<nb::numpy, double, nb::shape<-1, 2>> to_numpy_points(std::vector<double> &&v) {
-  auto *data = new std::vector<double>(std::move(v));
-  nb::capsule owner(data, [](void *p) noexcept { delete static_cast<std::vector<double> *>(p); });
-  return {data->data(), {data->size() / 2, 2}, owner};
-}
-
-static nb::ndarray<nb::numpy, std::int64_t, nb::shape<-1, 3>> to_numpy_faces(std::vector<std::int64_t> &&v) {
-  auto *data = new std::vector<std::int64_t>(std::move(v));
-  nb::capsule owner(data, [](void *p) noexcept { delete static_cast<std::vector<std::int64_t> *>(p); });
-  return {data->data(), {data->size() / 3, 3}, owner};
-}
-
 void define_mesh(nb::module_ &m) {
   m.def(
       "triangulate_panel",
-      [](Points2 boundary, double max_edge, double min_angle_deg, std::size_t max_vertices,
+      [](Rows2 boundary, double max_edge, double min_angle_deg, std::size_t max_vertices,
          nb::object progress) {
         std::function<bool(std::size_t)> cb;
         if (!progress.is_none()) {
@@ -48,7 +35,9 @@ void define_mesh(nb::module_ &m) {
           result = mesh::triangulate_panel(boundary.data(), boundary.shape(0), max_edge, min_angle_deg,
                                            max_vertices, cb);
         }
-        return nb::make_tuple(to_numpy_points(std::move(result.vertices)), to_numpy_faces(std::move(result.faces)));
+        const std::size_t nv = result.vertices.size() / 2, nf = result.faces.size() / 3;
+        return nb::make_tuple(to_numpy<double, nb::shape<-1, 2>>(std::move(result.vertices), {nv, 2}),
+                              to_numpy<std::int64_t, nb::shape<-1, 3>>(std::move(result.faces), {nf, 3}));
       },
       nb::arg("boundary").noconvert(), nb::arg("max_edge"), nb::arg("min_angle_deg") = 20.0,
       nb::arg("max_vertices") = 5000000, nb::arg("progress") = nb::none(),

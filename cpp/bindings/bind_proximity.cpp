@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bindings/bindings.hpp"
+#include "bindings/ndarray.hpp"
 #include "proximity/proximity_scene.hpp"
 #include "proximity/triangle_mesh.hpp"
 
@@ -21,16 +22,6 @@ namespace dwnb::bindings {
 
 namespace {
 using proximity::ProximityScene;
-using Rows3 = nb::ndarray<const double, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
-using Faces = nb::ndarray<const std::int64_t, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
-
-// Hands a vector to NumPy without copying: the array owns it through a capsule.
-template <class T>
-nb::ndarray<nb::numpy, T> to_numpy(std::vector<T> &&v, std::initializer_list<std::size_t> shape) {
-  auto *data = new std::vector<T>(std::move(v));
-  nb::capsule owner(data, [](void *p) noexcept { delete static_cast<std::vector<T> *>(p); });
-  return nb::ndarray<nb::numpy, T>(data->data(), shape, owner);
-}
 
 std::vector<proximity::TriangleMesh> to_meshes(const std::vector<Rows3> &vertices, const std::vector<Faces> &faces) {
   if (vertices.size() != faces.size()) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bindings/bindings.hpp"
+#include "bindings/ndarray.hpp"
 #include "proximity/proximity_scene.hpp"
 #include "render/renderer.hpp"
 
@@ -20,20 +21,10 @@ namespace nb = nanobind;
 namespace dwnb::bindings {
 
 namespace {
-using Rows3 = nb::ndarray<const double, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
-using Rows2 = nb::ndarray<const double, nb::shape<-1, 2>, nb::c_contig, nb::device::cpu>;
-using Faces = nb::ndarray<const std::int64_t, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
 using Colors = nb::ndarray<const float, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
 using Image = nb::ndarray<const float, nb::shape<-1, -1, 3>, nb::c_contig, nb::device::cpu>;
 using Mat3 = nb::ndarray<const double, nb::shape<3, 3>, nb::c_contig, nb::device::cpu>;
 using Vec3a = nb::ndarray<const double, nb::shape<3>, nb::c_contig, nb::device::cpu>;
-
-template <class T>
-nb::ndarray<nb::numpy, T> to_numpy(std::vector<T> &&v, std::initializer_list<std::size_t> shape) {
-  auto *data = new std::vector<T>(std::move(v));
-  nb::capsule owner(data, [](void *p) noexcept { delete static_cast<std::vector<T> *>(p); });
-  return nb::ndarray<nb::numpy, T>(data->data(), shape, owner);
-}
 
 proximity::Vec3 vec(const Vec3a &a) { return {a(0), a(1), a(2)}; }
 }  // namespace
