@@ -18,6 +18,7 @@ import time
 import numpy as np
 import trimesh
 
+from dwnb import _core
 from dwnb.cloth import ClothSolver, SolverSettings, has_intersections, square_cloth
 
 try:
@@ -87,7 +88,7 @@ def drop(args):
     dx = x - prev  # the last step's motion as the CCD query
     ours = {k: [] for k in ("broad_phase", "barrier_and_hessian", "ccd", "combined_sweep")}
     for _ in range(5):
-        w = solver._core.time_contact_iteration(dx)
+        w = _core.cloth.testing.time_contact_iteration(solver._core, dx)
         for k in ours:
             ours[k].append(w[k])
     ours = {k: min(v) for k, v in ours.items()} | {k: w[k] for k in ("barrier", "alpha", "stencils")}

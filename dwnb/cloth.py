@@ -24,6 +24,8 @@ from .proximity import as_points as _points
 __all__ = [
     "ClothMaterial",
     "SolverSettings",
+    "SolverError",
+    "StepFailed",
     "StepFigures",
     "SimulationResult",
     "ClothSolver",
@@ -36,6 +38,15 @@ __all__ = [
 ]
 
 _c = _core.cloth
+
+# The solver's failures (C++ cpp/cloth/solver_error.hpp). SolverError is a RuntimeError:
+# the solver cannot go on from its state (a step starting from an intersecting state).
+# StepFailed is a SolverError: a step that could not finish (Newton did not converge
+# within max_newton_iterations, the obstacles could not reach their targets within
+# max_kinematic_stages, no CCD-safe motion was left); the solver is left as it was before
+# the step, so it can be retried (smaller). Bad input raises ValueError.
+SolverError = _c.SolverError
+StepFailed = _c.StepFailed
 
 
 @dataclass(frozen=True)
@@ -78,11 +89,10 @@ class SolverSettings:
     newton_relative_tolerance: float = 1e-2  # 1/s (times the bounding-box diagonal, m)
     stall_iterations: int = 3             # 0 turns the stall test off
     stall_relative_decrease: float = 1e-9
-    max_newton_iterations: int = 500      # per kinematic stage; more raises RuntimeError
-    max_step_seconds: float = 600.0       # wall-clock cap per step; more raises RuntimeError
+    max_newton_iterations: int = 500      # per kinematic stage; more raises StepFailed
     friction_velocity: float = 1e-3       # m/s, eps_v of the smoothed static friction
     spring_stiffness: float = 1000.0      # N/m per spring (Codim-IPC's stitch stiffness)
-    max_kinematic_stages: int = 64        # CCD-safe parts an obstacle's step motion may be split into
+    max_kinematic_stages: int = 64        # CCD-safe parts an obstacle's step motion may be split into; more raises StepFailed
     ccd_eta: float = 0.9                  # additive CCD's conservative rescaling
     check_intersections: bool = True      # exact intersection check at the start of each step
     # sparse Cholesky of the Newton system: "auto" (CHOLMOD supernodal when dwnb was built
@@ -242,7 +252,11 @@ def has_intersections(vertices, faces, obstacles=None, self_intersections: bool 
     return first_intersection(vertices, faces, obstacles, self_intersections, seams)[1] >= 0
 
 
-_MEMBRANE_MODELS = {"stvk": 0, "tension_field": 1}
+_MEMBRANE_MODELS = {"stvk": _c.MembraneModel.StVK, "tension_field": _c.MembraneModel.TensionField}
+_LINEAR_SOLVERS = {"auto": _c.LinearSolverKind.Auto, "ldlt": _c.LinearSolverKind.SimplicialLDLT,
+                   "cholmod": _c.LinearSolverKind.Cholmod, "cholmod_simplicial": _c.LinearSolverKind.CholmodSimplicial}
+
+
 def _material(m: ClothMaterial):
     core = _c.ClothMaterial()
     for f in fields(m):
@@ -267,13 +281,12 @@ def _settings(s: SolverSettings):
                 raise ValueError(f"gravity: expected 3 components, got shape {g.shape}")
             v = tuple(float(x) for x in g)
         if f.name == "linear_solver":
-            kinds = {"auto": 0, "ldlt": 1, "cholmod": 2, "cholmod_simplicial": 3}
-            if v not in kinds:
-                raise ValueError(f"linear_solver: expected one of {sorted(kinds)}, got {v!r}")
+            if v not in _LINEAR_SOLVERS:
+                raise ValueError(f"linear_solver: expected one of {sorted(_LINEAR_SOLVERS)}, got {v!r}")
             if v.startswith("cholmod") and not _c.cholmod_available():
                 raise ValueError("linear_solver: 'cholmod' requested but dwnb was built without CHOLMOD "
                                  "(install libsuitesparse-dev and rebuild)")
-            v = kinds[v]
+            v = _LINEAR_SOLVERS[v]
         setattr(core, f.name, v)
     return core
 
@@ -283,7 +296,8 @@ class ClothSolver:
 
     Bad input (an empty mesh, NaN, a degenerate rest triangle, an intersecting start
     or one closer than the thickness) raises ValueError naming what is wrong; a step
-    that cannot finish within the iteration or wall-clock caps raises RuntimeError.
+    that cannot finish within the iteration caps raises StepFailed (a SolverError, a
+    RuntimeError) and leaves the solver as it was before the step.
     """
 
     def __init__(self, vertices, faces, rest_positions=None, *, rest_uv=None, velocities=None, fixed=None,

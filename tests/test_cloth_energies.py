@@ -7,6 +7,7 @@ from dwnb import _core
 from cloth_fd import fd_gradient, fd_jacobian, relative_error
 
 c = _core.cloth
+TENSION_FIELD = c.MembraneModel.TensionField
 TOL = 1e-6
 
 
@@ -243,9 +244,9 @@ def test_tension_field_membrane(state, strain_limit):
     nu_star = lam / (2 * mu + lam)
     region = "taut" if e2 >= -nu_star * e1 else ("wrinkled" if e1 > 0 else "slack")
     assert region == state
-    value = lambda y: c.membrane_energy(y, REST, *args, False, 0, 1)[0]
-    check(value, lambda y: c.membrane_energy(y, REST, *args, False, 2, 1), x, h=1e-9)
-    ours, stvk = value(x), c.membrane_energy(x, REST, *args, False, 0, 0)[0]
+    value = lambda y: c.membrane_energy(y, REST, *args, False, 0, TENSION_FIELD)[0]
+    check(value, lambda y: c.membrane_energy(y, REST, *args, False, 2, TENSION_FIELD), x, h=1e-9)
+    ours, stvk = value(x), c.membrane_energy(x, REST, *args, False, 0, c.MembraneModel.StVK)[0]
     area = 0.5 * abs(np.linalg.det(np.c_[REST[1] - REST[0], REST[2] - REST[0]]))
     if state == "taut":
         assert relative_error(ours, stvk) < 1e-12
@@ -254,7 +255,7 @@ def test_tension_field_membrane(state, strain_limit):
     elif strain_limit == 0:
         assert ours == 0.0 and stvk > 0
     # convex: the exact Hessian is positive semi-definite without projection
-    _, _, H = c.membrane_energy(x, REST, E, nu, h, 0.0, False, 2, 1)
+    _, _, H = c.membrane_energy(x, REST, E, nu, h, 0.0, False, 2, TENSION_FIELD)
     assert np.linalg.eigvalsh(H).min() >= -1e-9 * np.abs(H).max()
 
 
@@ -266,5 +267,5 @@ def test_tension_field_is_convex_along_random_lines():
         x0 = X3 + 1e-3 * rng.normal(size=(3, 3))
         d = 1e-3 * rng.normal(size=(3, 3))
         t = np.linspace(-1, 1, 41)
-        f = np.array([c.membrane_energy(x0 + ti * d, REST, 0.821e6, 0.243, 0.318e-3, 0.0, False, 0, 1)[0] for ti in t])
+        f = np.array([c.membrane_energy(x0 + ti * d, REST, 0.821e6, 0.243, 0.318e-3, 0.0, False, 0, TENSION_FIELD)[0] for ti in t])
         assert np.all(f[:-2] - 2 * f[1:-1] + f[2:] >= -1e-12 * np.abs(f).max())

@@ -63,10 +63,10 @@ def test_contact_potential_and_gradient_match_ipctk_on_a_mesh(seed):
     solver = ClothSolver(V, F, rest_uv=uv, obstacles=(P, Q), material=ClothMaterial(friction=0.0),
                          settings=SolverSettings(dhat=dhat))
     core = solver._core
-    core.begin_step_for_testing(0.0)
-    e0, g0, *_ = core.incremental_potential(V, 1)
-    core.begin_step_for_testing(1.0)
-    e1, g1, *_ = core.incremental_potential(V, 1)
+    c.testing.begin_step(core, 0.0)
+    e0, g0, *_ = c.testing.incremental_potential(core, V, 1)
+    c.testing.begin_step(core, 1.0)
+    e1, g1, *_ = c.testing.incremental_potential(core, V, 1)
     ours, our_grad = e1 - e0, g1 - g0
 
     # ipctk on the same combined mesh: cloth (rest = its flat layout) then the plane

@@ -69,7 +69,7 @@ def test_newton_iterations_per_step_stay_bounded_on_a_drop():
 def test_the_sweep_finds_every_stencil_a_static_query_finds():
     solver, _, _, _ = drop(4)
     core = solver._core
-    w = core.time_contact_iteration(np.zeros_like(solver.positions))
+    w = _core.cloth.testing.time_contact_iteration(core, np.zeros_like(solver.positions))
     assert w["sweep_candidates"] >= w["stencils"] > 0
     assert w["alpha"] == 1.0
 

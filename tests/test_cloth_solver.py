@@ -1,14 +1,16 @@
 """The assembled incremental potential against finite differences, the standard drop scene,
-kinematic vertices, springs, self-contact, progress/cancel, caps, and bad input."""
+kinematic vertices, springs, self-contact, progress/cancel, caps and their typed errors, and bad input."""
 import numpy as np
 import pytest
 import trimesh
 
-from dwnb.cloth import (ClothMaterial, ClothSolver, SolverSettings, has_intersections, simulate,
-                        square_cloth)
+from dwnb import _core
+from dwnb.cloth import (ClothMaterial, ClothSolver, SolverError, SolverSettings, StepFailed, has_intersections,
+                        simulate, square_cloth)
 from cloth_fd import fd_gradient, fd_jacobian, relative_error
 
 THICKNESS = ClothMaterial().thickness
+testing = _core.cloth.testing
 
 
 def sphere(radius=0.2, subdivisions=2):
@@ -26,8 +28,8 @@ def test_incremental_potential_matches_finite_differences():
                          springs=[[1, 7], [3, 20]], obstacles=(P, Q), material=ClothMaterial(friction=0.3),
                          settings=SolverSettings(dt=0.01))
     core = solver._core
-    core.begin_step_for_testing(1e3)
-    assert core.num_friction_stencils > 0
+    testing.begin_step(core, 1e3)
+    assert testing.num_friction_stencils(core) > 0
     dof = core.dof_map()
     free = dof >= 0
     x0 = V + 2e-5 * rng.normal(size=V.shape) * [1, 0.2, 1]
@@ -38,16 +40,16 @@ def test_incremental_potential_matches_finite_differences():
         return x
 
     y0 = x0[free].ravel()
-    e, g, r, cidx, vals = core.incremental_potential(x0, 2)
+    e, g, r, cidx, vals = testing.incremental_potential(core, x0, 2)
     assert np.isfinite(e)
     H = np.zeros((len(g), len(g)))
     np.add.at(H, (r, cidx), vals)
-    fdg = fd_gradient(lambda y: core.incremental_potential(embed(y), 0)[0], y0, 1e-8)
+    fdg = fd_gradient(lambda y: testing.incremental_potential(core, embed(y), 0)[0], y0, 1e-8)
     assert relative_error(fdg, g) < 1e-6
-    fdH = fd_jacobian(lambda y: core.incremental_potential(embed(y), 1)[1], y0, 1e-8)
+    fdH = fd_jacobian(lambda y: testing.incremental_potential(core, embed(y), 1)[1], y0, 1e-8)
     assert relative_error(fdH, H) < 1e-6
     # the projected Hessian is positive semi-definite
-    e, g, r, cidx, vals = core.incremental_potential(x0, 2, True)
+    e, g, r, cidx, vals = testing.incremental_potential(core, x0, 2, True)
     Hp = np.zeros((len(g), len(g)))
     np.add.at(Hp, (r, cidx), vals)
     assert np.linalg.eigvalsh(Hp).min() > 0
@@ -153,9 +155,41 @@ def test_caps_turn_a_stuck_solve_into_an_error():
                          settings=SolverSettings(max_newton_iterations=2))
     with pytest.raises(RuntimeError, match="Newton did not converge"):
         solver.step()
-    solver = ClothSolver(V, F, rest_uv=uv, obstacles=S, settings=SolverSettings(max_step_seconds=1e-9))
-    with pytest.raises(RuntimeError, match="max_step_seconds"):
+    # a cap in iterations (no wall-clock cap: no outcome depends on the machine's speed):
+    # the first step of a drop from rest needs more than one Newton iteration
+    solver = ClothSolver(V, F, rest_uv=uv, obstacles=S, settings=SolverSettings(max_newton_iterations=1))
+    x0, v0 = solver.positions, solver.velocities
+    with pytest.raises(RuntimeError, match="max_newton_iterations"):
         solver.step()
+    assert np.array_equal(solver.positions, x0) and np.array_equal(solver.velocities, v0)
+
+
+def test_a_failing_step_raises_step_failed_a_runtime_error():
+    assert issubclass(StepFailed, SolverError) and issubclass(SolverError, RuntimeError)
+    assert _core.StepFailed is StepFailed and _core.SolverError is SolverError
+    V, F, uv = square_cloth(11, 0.5, height=0.205)
+    S = sphere()
+    solver = ClothSolver(V, F, rest_uv=uv, obstacles=S, settings=SolverSettings(max_newton_iterations=1))
+    with pytest.raises(StepFailed, match="Newton did not converge in 1 iterations") as failed:
+        solver.step()
+    assert isinstance(failed.value, RuntimeError) and isinstance(failed.value, SolverError)
+    # the kinematic stages' cap: a pinned cloth vertex rests on the plane, which cannot
+    # then be lifted past it
+    V2, F2, uv2 = square_cloth(6, 0.2, height=0.002)
+    P, Q, _ = square_cloth(3, 0.4)
+    pinned = ClothSolver(V2, F2, rest_uv=uv2, obstacles=(P, Q), fixed=[0],
+                         settings=SolverSettings(dt=0.02, max_kinematic_stages=4))
+    for _ in range(4):
+        pinned.step()
+    x0, v0, o0 = pinned.positions, pinned.velocities, pinned.obstacle_positions
+    with pytest.raises(StepFailed, match="could not reach their targets in 4 CCD-safe stages"):
+        pinned.step(obstacle_vertices=P + [0, 0.03, 0])
+    assert np.array_equal(pinned.positions, x0) and np.array_equal(pinned.velocities, v0)
+    assert np.array_equal(pinned.obstacle_positions, o0)
+    # bad input stays a ValueError, not a solver failure
+    with pytest.raises(ValueError) as bad:
+        solver.step(obstacle_vertices=np.full_like(S[0], np.nan))
+    assert not isinstance(bad.value, SolverError)
 
 
 def test_bad_input_raises_clear_errors():

@@ -1,7 +1,8 @@
-// Bindings for cpp/cloth: the solver, its settings and figures, and every energy
-// kernel (for the finite-difference and ipctk tests). dwnb/cloth.py checks and
-// converts dtypes and shapes first; here arrays must already be C-contiguous
-// float64 / int64, and sizes are re-checked with messages naming the parameter.
+// Bindings for cpp/cloth: the solver, its settings, enums, errors and figures, every
+// energy kernel (for the finite-difference and ipctk tests), and the submodule
+// `testing` (ClothSolverTesting). dwnb/cloth.py checks and converts dtypes and shapes
+// first; here arrays must already be C-contiguous float64 / int64, and sizes are
+// re-checked with messages naming the parameter.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/array.h>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "bindings/bindings.hpp"
+#include "bindings/ndarray.hpp"
 #include "cloth/barrier.hpp"
 #include "cloth/bending.hpp"
 #include "cloth/ccd.hpp"
@@ -28,6 +30,8 @@
 #include "cloth/intersections.hpp"
 #include "cloth/membrane.hpp"
 #include "cloth/mollifier.hpp"
+#include "cloth/solver_error.hpp"
+#include "cloth/solver_testing.hpp"
 #include "cloth/springs.hpp"
 
 namespace nb = nanobind;
@@ -36,19 +40,10 @@ namespace dwnb::bindings {
 
 namespace {
 using namespace dwnb::cloth;
-using Rows3 = nb::ndarray<const double, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
-using Rows2 = nb::ndarray<const double, nb::shape<-1, 2>, nb::c_contig, nb::device::cpu>;
 using Index2 = nb::ndarray<const std::int64_t, nb::shape<-1, 2>, nb::c_contig, nb::device::cpu>;
 using Index3 = nb::ndarray<const std::int64_t, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
 using Index1 = nb::ndarray<const std::int64_t, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
 using Flat = nb::ndarray<const double, nb::c_contig, nb::device::cpu>;
-
-template <class T>
-nb::ndarray<nb::numpy, T> to_numpy(std::vector<T> &&v, std::initializer_list<std::size_t> shape) {
-  auto *data = new std::vector<T>(std::move(v));
-  nb::capsule owner(data, [](void *p) noexcept { delete static_cast<std::vector<T> *>(p); });
-  return nb::ndarray<nb::numpy, T>(data->data(), shape, owner);
-}
 
 template <class M>
 nb::ndarray<nb::numpy, double> matrix(const M &m) {
@@ -141,16 +136,15 @@ void define_kernels(nb::module_ &m) {
     return nb::make_tuple(v.value, matrix(v.gradient), matrix(v.hessian));
   }, nb::arg("x"), nb::arg("eps_x"), nb::arg("order") = 2);
   m.def("membrane_energy", [](Rows3 x, Rows2 rest, double young_modulus, double poisson_ratio, double thickness,
-                              double strain_limit, bool project, int order, int model) {
+                              double strain_limit, bool project, int order, MembraneModel model) {
     const auto p = points(x, 3, "x");
     if (rest.shape(0) != 3) throw std::invalid_argument("rest: expected a (3, 2) array");
-    if (model < 0 || model > 1) throw std::invalid_argument("model: expected 0 (StVK) or 1 (tension field)");
     const MembraneRest r = membrane_rest(Vec2(rest(0, 0), rest(0, 1)), Vec2(rest(1, 0), rest(1, 1)),
                                          Vec2(rest(2, 0), rest(2, 1)), "rest");
-    const MembraneMaterial mat{young_modulus, poisson_ratio, thickness, strain_limit, static_cast<MembraneModel>(model)};
+    const MembraneMaterial mat{young_modulus, poisson_ratio, thickness, strain_limit, model};
     return element_tuple(membrane_energy(p[0], p[1], p[2], r, mat, to_order(order), project));
   }, nb::arg("x"), nb::arg("rest"), nb::arg("young_modulus"), nb::arg("poisson_ratio"), nb::arg("thickness"),
-     nb::arg("strain_limit"), nb::arg("project") = false, nb::arg("order") = 2, nb::arg("model") = 0);
+     nb::arg("strain_limit"), nb::arg("project") = false, nb::arg("order") = 2, nb::arg("model") = MembraneModel::StVK);
   m.def("max_stretch", [](Rows3 x, Rows2 rest) {
     const auto p = points(x, 3, "x");
     if (rest.shape(0) != 3) throw std::invalid_argument("rest: expected a (3, 2) array");
@@ -219,6 +213,32 @@ void define_kernels(nb::module_ &m) {
      "exact test; (cloth face, other face) of one intersecting pair, or (-1, -1). Other faces >= #F are obstacle faces.");
 }
 
+void define_enums(nb::module_ &m) {
+  nb::enum_<MembraneModel>(m, "MembraneModel", "ClothMaterial.membrane_model (docs/cloth.md, \"The potential\")")
+      .value("StVK", MembraneModel::StVK, "St. Venant-Kirchhoff, compression too")
+      .value("TensionField", MembraneModel::TensionField,
+             "StVK relaxed over compressions: no compression energy, convex (the default)");
+  nb::enum_<LinearSolverKind>(m, "LinearSolverKind", "SolverSettings.linear_solver: the Newton system's sparse Cholesky")
+      .value("Auto", LinearSolverKind::Auto,
+             "CHOLMOD supernodal when built with CHOLMOD and the BLAS is optimised, else SimplicialLDLT")
+      .value("SimplicialLDLT", LinearSolverKind::SimplicialLDLT, "Eigen's SimplicialLDLT (AMD ordering)")
+      .value("Cholmod", LinearSolverKind::Cholmod, "CHOLMOD's supernodal LL^T")
+      .value("CholmodSimplicial", LinearSolverKind::CholmodSimplicial, "CHOLMOD's simplicial factorisation");
+}
+
+void define_errors(nb::module_ &m, nb::module_ &parent) {
+  // StepFailed's translator is registered last so that it is tried first: a StepFailed
+  // is also a SolverError and would otherwise reach Python as the base class.
+  nb::exception<SolverError> solver_error(m, "SolverError", PyExc_RuntimeError);
+  solver_error.attr("__doc__") = "The cloth solver cannot go on from its state (a RuntimeError; bad input is a ValueError).";
+  nb::exception<StepFailed> step_failed(m, "StepFailed", solver_error);
+  step_failed.attr("__doc__") =
+      "A step that could not finish (Newton or kinematic-stage caps, no CCD-safe motion); the solver is as before it.";
+  // Also dwnb._core.SolverError / StepFailed: solver failures are the core's one error family.
+  parent.attr("SolverError") = solver_error;
+  parent.attr("StepFailed") = step_failed;
+}
+
 void define_types(nb::module_ &m) {
   nb::class_<ClothMaterial>(m, "ClothMaterial")
       .def(nb::init<>())
@@ -242,7 +262,6 @@ void define_types(nb::module_ &m) {
       .def_rw("stall_iterations", &SolverSettings::stall_iterations)
       .def_rw("stall_relative_decrease", &SolverSettings::stall_relative_decrease)
       .def_rw("max_newton_iterations", &SolverSettings::max_newton_iterations)
-      .def_rw("max_step_seconds", &SolverSettings::max_step_seconds)
       .def_rw("friction_velocity", &SolverSettings::friction_velocity)
       .def_rw("spring_stiffness", &SolverSettings::spring_stiffness)
       .def_rw("max_kinematic_stages", &SolverSettings::max_kinematic_stages)
@@ -355,7 +374,6 @@ void define_solver(nb::module_ &m) {
       })
       .def_prop_ro("num_dofs", &ClothSolver::num_dofs)
       .def_prop_ro("kappa", &ClothSolver::kappa)
-      .def_prop_ro("num_friction_stencils", &ClothSolver::num_friction_stencils)
       .def("current_min_distance", [](ClothSolver &s) {
         nb::gil_scoped_release release;
         return s.current_min_distance();
@@ -370,26 +388,6 @@ void define_solver(nb::module_ &m) {
              return s.collision_free_step(dx_cloth.data(), dx_obstacles ? dx_obstacles->data() : nullptr);
            },
            nb::arg("dx_cloth"), nb::arg("dx_obstacles").none())
-      .def("time_contact_iteration",
-           [](ClothSolver &s, Rows3 dx_cloth) {
-             if (dx_cloth.shape(0) != s.num_vertices()) throw std::invalid_argument("dx_cloth: expected #V rows");
-             ClothSolver::ContactWork w;
-             {
-               nb::gil_scoped_release release;
-               w = s.time_contact_iteration(dx_cloth.data());
-             }
-             nb::dict d;
-             d["broad_phase"] = w.broad_phase;
-             d["barrier_and_hessian"] = w.barrier_and_hessian;
-             d["ccd"] = w.ccd;
-             d["barrier"] = w.barrier;
-             d["alpha"] = w.alpha;
-             d["stencils"] = w.stencils;
-             d["combined_sweep"] = w.combined_sweep;
-             d["sweep_candidates"] = w.sweep_candidates;
-             return d;
-           },
-           nb::arg("dx_cloth"), "benchmark: seconds of each part of one iteration's contact work (kappa = 1)")
       .def("set_state",
            [](ClothSolver &s, Rows3 positions, std::optional<Rows3> velocities) {
              if (positions.shape(0) != s.num_vertices()) throw std::invalid_argument("positions: expected #V rows");
@@ -397,41 +395,75 @@ void define_solver(nb::module_ &m) {
              nb::gil_scoped_release release;
              s.set_state(positions.data(), velocities ? velocities->data() : nullptr);
            },
-           nb::arg("positions"), nb::arg("velocities").none())
-      .def("begin_step_for_testing", &ClothSolver::begin_step_for_testing, nb::arg("kappa"))
-      .def("incremental_potential",
-           [](ClothSolver &s, Rows3 x, int order, bool project) {
-             if (x.shape(0) != s.num_vertices()) throw std::invalid_argument("x: expected #V rows");
-             VecX g;
-             std::vector<Triplet> t;
-             double e;
-             {
-               nb::gil_scoped_release release;
-               e = s.incremental_potential(x.data(), to_order(order), project, &g, &t);
-             }
-             std::vector<std::int64_t> r, c;
-             std::vector<double> v;
-             for (const auto &q : t) {
-               r.push_back(q.row());
-               c.push_back(q.col());
-               v.push_back(q.value());
-             }
-             const std::size_t nt = v.size();
-             std::vector<double> gv(g.data(), g.data() + g.size());
-             const std::size_t ng = gv.size();
-             return nb::make_tuple(e, to_numpy(std::move(gv), {ng}), to_numpy(std::move(r), {nt}),
-                                   to_numpy(std::move(c), {nt}), to_numpy(std::move(v), {nt}));
-           },
-           nb::arg("x"), nb::arg("order") = 2, nb::arg("project") = false,
-           "(energy, gradient (#dofs,), rows, cols, values): the Hessian's triplets (duplicates sum)");
+           nb::arg("positions"), nb::arg("velocities").none());
+}
+
+// dwnb._core.cloth.testing: ClothSolverTesting, functions taking the solver.
+void define_testing(nb::module_ &m) {
+  m.def("begin_step", [](ClothSolver &s, double kappa) { ClothSolverTesting::begin_step(s, kappa); },
+        nb::arg("solver"), nb::arg("kappa"),
+        "freeze the step's data (xhat, lagged friction, kappa) at the solver's current state");
+  m.def("num_friction_stencils", &ClothSolverTesting::num_friction_stencils, nb::arg("solver"),
+        "lagged friction stencils of the frozen step");
+  m.def("incremental_potential",
+        [](ClothSolver &s, Rows3 x, int order, bool project) {
+          if (x.shape(0) != s.num_vertices()) throw std::invalid_argument("x: expected #V rows");
+          VecX g;
+          std::vector<Triplet> t;
+          double e;
+          {
+            nb::gil_scoped_release release;
+            e = ClothSolverTesting::incremental_potential(s, x.data(), to_order(order), project, &g, &t);
+          }
+          std::vector<std::int64_t> r, c;
+          std::vector<double> v;
+          for (const auto &q : t) {
+            r.push_back(q.row());
+            c.push_back(q.col());
+            v.push_back(q.value());
+          }
+          const std::size_t nt = v.size();
+          std::vector<double> gv(g.data(), g.data() + g.size());
+          const std::size_t ng = gv.size();
+          return nb::make_tuple(e, to_numpy(std::move(gv), {ng}), to_numpy(std::move(r), {nt}),
+                                to_numpy(std::move(c), {nt}), to_numpy(std::move(v), {nt}));
+        },
+        nb::arg("solver"), nb::arg("x"), nb::arg("order") = 2, nb::arg("project") = false,
+        "the frozen step's potential at cloth positions x (#V, 3): (energy, gradient (#dofs,), rows, cols, values), "
+        "the Hessian's triplets (duplicates sum)");
+  m.def("time_contact_iteration",
+        [](ClothSolver &s, Rows3 dx_cloth) {
+          if (dx_cloth.shape(0) != s.num_vertices()) throw std::invalid_argument("dx_cloth: expected #V rows");
+          ClothSolverTesting::ContactWork w;
+          {
+            nb::gil_scoped_release release;
+            w = ClothSolverTesting::time_contact_iteration(s, dx_cloth.data());
+          }
+          nb::dict d;
+          d["broad_phase"] = w.broad_phase;
+          d["barrier_and_hessian"] = w.barrier_and_hessian;
+          d["ccd"] = w.ccd;
+          d["barrier"] = w.barrier;
+          d["alpha"] = w.alpha;
+          d["stencils"] = w.stencils;
+          d["combined_sweep"] = w.combined_sweep;
+          d["sweep_candidates"] = w.sweep_candidates;
+          return d;
+        },
+        nb::arg("solver"), nb::arg("dx_cloth"),
+        "benchmark: seconds of each part of one iteration's contact work (kappa = 1)");
 }
 }  // namespace
 
 void define_cloth(nb::module_ &parent) {
   nb::module_ m = parent.def_submodule("cloth", "Codim-IPC style cloth solver (cpp/cloth)");
+  define_enums(m);  // first: the kernels' and settings' defaults are enum values
+  define_errors(m, parent);
   define_kernels(m);
   define_types(m);
   define_solver(m);
+  nb::module_ testing = m.def_submodule("testing", "test and benchmark access to the solver's internals (cpp/cloth/solver_testing.hpp)");
+  define_testing(testing);
 }
 
 }  // namespace dwnb::bindings

@@ -25,6 +25,7 @@
 #include "cloth/friction.hpp"
 #include "cloth/linear_solver.hpp"
 #include "cloth/membrane.hpp"
+#include "cloth/solver_error.hpp"
 
 #include "proximity/uniform_grid.hpp"
 
@@ -43,7 +44,7 @@ struct ClothMaterial {
   double bending_stiffness = 1.169e-6;  // J; E h^3 / (24 (1 - nu^2)), half the plate modulus
   double strain_limit = 1.0608;   // largest principal stretch; <= 1 turns it off
   double friction = 0.2;          // Coulomb coefficient mu (cloth-cloth and cloth-obstacle)
-  int membrane_model = 1;         // MembraneModel: 0 StVK, 1 its tension-field relaxation (no compression energy; convex, ~3x fewer Newton iterations)
+  MembraneModel membrane_model = MembraneModel::TensionField;  // StVK's tension-field relaxation: no compression energy; convex, ~3x fewer Newton iterations
 };
 
 struct SolverSettings {
@@ -56,14 +57,13 @@ struct SolverSettings {
   double newton_relative_tolerance = 1e-2;  // 1/s, IPC's eps_d: times the bounding-box diagonal, the largest |p|_inf / dt the decrement test accepts
   int stall_iterations = 3;           // this many full, uncut steps in a row with a tiny relative decrease and no contact change stop Newton
   double stall_relative_decrease = 1e-9;  // "tiny": (E_k - E_k+1) <= this * |E_k|
-  int max_newton_iterations = 500;  // per kinematic stage; more is an error
-  double max_step_seconds = 600;    // wall-clock cap per step; more is an error
+  int max_newton_iterations = 500;  // per kinematic stage; more is an error (StepFailed)
   double friction_velocity = 1e-3;  // m/s, eps_v: below it friction is smoothed to static
   double spring_stiffness = 1000;   // N/m per spring pair
-  int max_kinematic_stages = 64;    // obstacle motion split into at most this many CCD-safe parts
+  int max_kinematic_stages = 64;    // obstacle motion split into at most this many CCD-safe parts; more is an error (StepFailed)
   double ccd_eta = 0.9;             // ACCD's conservative rescaling
   bool check_intersections = true;  // exact intersection test at the start of every step
-  int linear_solver = 0;            // LinearSolverKind: 0 auto (CHOLMOD supernodal if built with it and the BLAS is optimised, else SimplicialLDLT), 1 SimplicialLDLT, 2 CHOLMOD supernodal, 3 CHOLMOD simplicial
+  LinearSolverKind linear_solver = LinearSolverKind::Auto;  // Auto: CHOLMOD supernodal if built with it and the BLAS is optimised, else SimplicialLDLT
   bool reuse_symbolic = true;       // keep the Cholesky's symbolic analysis while the pattern is unchanged
   bool exact_hessian_first = false; // try the unprojected Hessian first (PSD projection only when not PD): off, the cloth Hessian is rarely PD in contact
 };
@@ -87,8 +87,8 @@ struct StepStats {
   int line_search_halvings = 0;
   int kinematic_stages = 0;
   int carried_stages = 0;  // kinematic stages that carried the cloth in contact along
-  int symbolic_analyses = 0;
-  int projected_iterations = 0;  // Newton iterations that used the per-element PSD projection  // sparsity-pattern analyses of the Newton matrix (the rest only refactorise)
+  int symbolic_analyses = 0;     // sparsity-pattern analyses of the Newton matrix (the rest only refactorise)
+  int projected_iterations = 0;  // Newton iterations that used the per-element PSD projection
   int decrement_stops = 0;    // Newton solves ended by the scene-scaled test (the rest: |p|_inf / dt, stall, or round-off)
   int stall_stops = 0;        // Newton solves ended by the stall test
   int num_contacts = 0;       // contact stencils active at the end of the step
@@ -103,6 +103,9 @@ struct StepStats {
 // Called after each step of simulate(); returning false cancels the run.
 using StepCallback = std::function<bool(int step, const StepStats &stats)>;
 
+// Test and benchmark access to the solver's internals (solver_testing.hpp).
+struct ClothSolverTesting;
+
 class ClothSolver {
  public:
   ClothSolver(ClothDescription problem, ClothMaterial material, SolverSettings settings);
@@ -116,6 +119,9 @@ class ClothSolver {
   // whole step that goes with the kinematic vertices' (for example the skin motion the
   // cloth would follow riding on a moving body). A kinematic stage that CCD cuts short
   // tries it (scaled to the part of the motion still to do) alongside its own.
+  // Throws std::invalid_argument for non-finite targets, StepFailed for a step that
+  // could not finish and SolverError for a start state that cannot be stepped from;
+  // a step that throws leaves the solver as it was before it.
   StepStats step(const double *obstacle_t1, const double *fixed_t1, const double *carry = nullptr);
   // num_steps steps; obstacle_frames (#steps by #O by 3) and fixed_frames (#steps by
   // #fixed by 3) may be null. Cloth positions after each step go to frames_out.
@@ -134,47 +140,62 @@ class ClothSolver {
   const std::vector<std::int32_t> &dof_map() const { return dof_; }  // vertex -> first DOF or -1
   double kappa() const { return kappa_; }
 
-  // For tests: freeze the step's data (xhat, lagged friction, kappa) at the current
-  // state, then evaluate the incremental potential at cloth positions x (#V by 3).
-  // The gradient and Hessian are over the free DOFs.
-  void begin_step_for_testing(double kappa);
-  double incremental_potential(const double *x, Order order, bool project, VecX *gradient,
-                               std::vector<Triplet> *hessian);
-  int num_friction_stencils() const { return static_cast<int>(friction_.size()); }
   // The largest alpha in [0, 1] such that moving cloth by alpha dx_cloth (#V by 3) and
   // obstacles by alpha dx_obstacles (#O by 3, may be null) keeps every pair farther than
   // the thickness: the CCD bound of the line search.
   double collision_free_step(const double *dx_cloth, const double *dx_obstacles);
-  // Benchmark: the contact work of one Newton iteration at the current state, timed
-  // part by part: broad phase, barrier value + gradient + PSD-projected Hessian of
-  // every stencil (assembled into triplets), and CCD of the step dx_cloth (#V by 3).
-  struct ContactWork {
-    double broad_phase = 0, barrier_and_hessian = 0, ccd = 0, barrier = 0, alpha = 1;
-    double combined_sweep = 0;  // the solver's per-iteration sweep: CCD bound + line-search stencils at once
-    int stencils = 0, sweep_candidates = 0;
-  };
-  ContactWork time_contact_iteration(const double *dx_cloth);
   // The smallest distance over stencils within dmin + dhat at the current state (+inf if none).
-  double current_min_distance();
+  double current_min_distance() { return min_contact_distance(nullptr); }
 
  private:
-  struct Timers;
+  friend struct ClothSolverTesting;
+
+  // What one evaluate() computes, from which stencils, and where its time goes. Every
+  // caller says so explicitly: no member state decides what an evaluation includes.
+  struct EvalRequest {
+    Order order = Order::Value;
+    bool project = false;     // per-element PSD projection of the Hessian
+    bool lower_only = true;   // only the Hessian's lower triangle (what the Cholesky reads)
+    // Leave bending and springs out of the Hessian: newton() adds their constant
+    // Hessian (constant_hessian_) to every Newton matrix instead.
+    bool skip_constant_hessian = false;
+    // The contact stencils to evaluate (the sweep's candidates); null: a static sweep at X.
+    const std::vector<ContactStencil> *candidates = nullptr;
+    // Where the assembly time (and the static sweep's broad-phase time) is added; null: nowhere.
+    StepStats *stats = nullptr;
+  };
+  struct EvalResult {
+    double energy = 0;  // the incremental potential; +inf where it is not finite
+    double min_distance = std::numeric_limits<double>::infinity();  // over active stencils
+    int num_contacts = 0;           // active stencils
+    VecX gradient;                  // over the free DOFs, when the order asks for it
+    std::vector<Triplet> hessian;   // over the free DOFs, when the order asks for it
+  };
+  // The incremental potential at combined positions X (cloth then obstacles), with the
+  // step's data (xhat, lagged friction, kappa) as they are. `out` is reused by callers
+  // that evaluate in a loop, so its buffers keep their capacity.
+  void evaluate(const std::vector<double> &X, const EvalRequest &request, EvalResult &out);
+  // Energy only (line searches, feasibility checks).
+  double energy(const std::vector<double> &X, const std::vector<ContactStencil> *candidates, StepStats *stats);
+
+  // `stats` below: where the broad-phase (static sweeps) and CCD (swept) time of the
+  // call is added, or null.
   void validate_and_setup(const ClothDescription &p);
   void build_hinges(const std::vector<double> &rest);
-  void check_start_state(bool construction);
-  void collect_contacts(const std::vector<double> &X, std::vector<ContactStencil> &out);
-  double evaluate(const std::vector<double> &X, Order order, bool project, bool lower_only, VecX *gradient,
-                  std::vector<Triplet> *hessian, double *min_distance, int *num_contacts);
-  double ccd_step_bound(const std::vector<double> &X, const std::vector<double> &direction);
-  // One sweep of the element BVHs over X -> X + P (P null: X alone): the CCD bound
+  void check_start_state(bool construction, StepStats *stats);
+  double min_contact_distance(StepStats *stats);
+  void collect_contacts(const std::vector<double> &X, std::vector<ContactStencil> &out, StepStats *stats);
+  double ccd_step_bound(const std::vector<double> &X, const std::vector<double> &direction, StepStats *stats);
+  // One broad-phase sweep over X -> X + P (P null: X alone): the CCD bound
   // (P given) and, when `contacts` is given, every stencil that comes within
   // dmin + dhat anywhere on the segment (a superset; exact distances decide later).
-  double sweep(const std::vector<double> &X, const std::vector<double> *P, std::vector<ContactStencil> *contacts);
-  void compute_kappa();
-  std::vector<double> carried_motion(const std::vector<double> &D);
+  double sweep(const std::vector<double> &X, const std::vector<double> *P, std::vector<ContactStencil> *contacts,
+               StepStats *stats);
+  void compute_kappa(StepStats *stats);
+  std::vector<double> carried_motion(const std::vector<double> &D, StepStats *stats);
   StepStats step_once(const double *obstacle_t1, const double *fixed_t1, const double *carry);
-  void build_friction();
-  void newton(StepStats &stats, double deadline);
+  void build_friction(StepStats *stats);
+  void newton(StepStats &stats);
   double max_strain() const;
 
   ClothMaterial material_;
@@ -207,10 +228,7 @@ class ClothSolver {
     proximity::BoxSet scratch;
   };
   std::unique_ptr<SweepSets> sweep_sets_;
-  StepStats *active_stats_ = nullptr;  // where evaluate() adds broad-phase time
-  const std::vector<ContactStencil> *contact_candidates_ = nullptr;  // evaluate()'s stencils when set
   std::unique_ptr<NewtonLinearSolver> linear_solver_;
-  bool skip_constant_hessian_ = false;          // evaluate() leaves out the constant part below
   Eigen::SparseMatrix<double> constant_hessian_;  // bending + springs, lower triangle, free DOFs
   void build_constant_hessian();
 };

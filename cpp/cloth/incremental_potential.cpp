@@ -67,17 +67,19 @@ bool has_dof(const std::array<std::int32_t, NV> &v, const std::vector<std::int32
 }
 }  // namespace
 
-void ClothSolver::collect_contacts(const std::vector<double> &X, std::vector<ContactStencil> &out) {
-  // The pairs within dmin + dhat at X: the element-BVH sweep with no motion.
-  sweep(X, nullptr, &out);
+void ClothSolver::collect_contacts(const std::vector<double> &X, std::vector<ContactStencil> &out, StepStats *stats) {
+  // The pairs within dmin + dhat at X: the sweep with no motion.
+  sweep(X, nullptr, &out, stats);
 }
 
-double ClothSolver::evaluate(const std::vector<double> &X, Order order, bool project, bool lower_only, VecX *gradient,
-                             std::vector<Triplet> *hessian, double *min_distance, int *num_contacts) {
+void ClothSolver::evaluate(const std::vector<double> &X, const EvalRequest &request, EvalResult &out) {
   std::vector<ContactStencil> own;
-  if (!contact_candidates_) collect_contacts(X, own);
-  const std::vector<ContactStencil> &contacts = contact_candidates_ ? *contact_candidates_ : own;
+  if (!request.candidates) collect_contacts(X, own, request.stats);
+  const std::vector<ContactStencil> &contacts = request.candidates ? *request.candidates : own;
   const auto t0 = std::chrono::steady_clock::now();
+  const Order order = request.order;
+  const bool project = request.project, lower_only = request.lower_only;
+  const bool constant_hessian = !request.skip_constant_hessian;
   const bool g = wants_gradient(order), h = wants_hessian(order);
   const double dt2 = settings_.dt * settings_.dt;
   const Vec3 grav(settings_.gravity[0], settings_.gravity[1], settings_.gravity[2]);
@@ -120,7 +122,7 @@ double ClothSolver::evaluate(const std::vector<double> &X, Order order, bool pro
         if (!has_dof<4>(hg.v, dof_) || material_.bending_stiffness == 0) continue;
         const auto e = bending_energy({row(X, hg.v[0]), row(X, hg.v[1]), row(X, hg.v[2]), row(X, hg.v[3])}, hg,
                                       material_.bending_stiffness, order);
-        scatter<4>(acc, hg.v, e, dt2, dof_, g, h && !skip_constant_hessian_, lower_only);
+        scatter<4>(acc, hg.v, e, dt2, dof_, g, h && constant_hessian, lower_only);
         continue;
       }
       i -= nh;
@@ -128,7 +130,7 @@ double ClothSolver::evaluate(const std::vector<double> &X, Order order, bool pro
         const std::array<std::int32_t, 2> v{springs_[2 * i], springs_[2 * i + 1]};
         if (!has_dof<2>(v, dof_)) continue;
         scatter<2>(acc, v, spring_energy(row(X, v[0]), row(X, v[1]), settings_.spring_stiffness, order), dt2, dof_, g,
-                   h && !skip_constant_hessian_, lower_only);
+                   h && constant_hessian, lower_only);
         continue;
       }
       i -= ns;
@@ -163,22 +165,34 @@ double ClothSolver::evaluate(const std::vector<double> &X, Order order, bool pro
   });
   double energy = 0, dmin = std::numeric_limits<double>::infinity();
   int count = 0;
-  if (g) *gradient = VecX::Zero(static_cast<Eigen::Index>(ndof_));
-  if (h) hessian->clear();
+  // what the order does not ask for is left empty, never stale
+  if (g) out.gradient = VecX::Zero(static_cast<Eigen::Index>(ndof_));
+  else out.gradient.resize(0);
+  out.hessian.clear();
   std::size_t ntrip = 0;
   for (auto &a : accs) ntrip += a.triplets.size();
-  if (h) hessian->reserve(ntrip);
+  if (h) out.hessian.reserve(ntrip);
   for (auto &a : accs) {
     energy += a.energy;
     dmin = std::min(dmin, a.min_distance);
     count += a.contacts;
-    if (g) *gradient += a.gradient;
-    if (h) hessian->insert(hessian->end(), a.triplets.begin(), a.triplets.end());
+    if (g) out.gradient += a.gradient;
+    if (h) out.hessian.insert(out.hessian.end(), a.triplets.begin(), a.triplets.end());
   }
-  if (min_distance) *min_distance = dmin;
-  if (num_contacts) *num_contacts = count;
-  if (active_stats_) active_stats_->time_assembly += seconds_since(t0);
-  return std::isnan(energy) ? std::numeric_limits<double>::infinity() : energy;
+  out.min_distance = dmin;
+  out.num_contacts = count;
+  if (request.stats) request.stats->time_assembly += seconds_since(t0);
+  out.energy = std::isnan(energy) ? std::numeric_limits<double>::infinity() : energy;
+}
+
+double ClothSolver::energy(const std::vector<double> &X, const std::vector<ContactStencil> *candidates,
+                           StepStats *stats) {
+  EvalRequest request;
+  request.candidates = candidates;
+  request.stats = stats;
+  EvalResult out;
+  evaluate(X, request, out);
+  return out.energy;
 }
 
 void ClothSolver::build_constant_hessian() {
@@ -203,9 +217,9 @@ void ClothSolver::build_constant_hessian() {
   constant_hessian_.setFromTriplets(acc.triplets.begin(), acc.triplets.end());
 }
 
-double ClothSolver::current_min_distance() {
+double ClothSolver::min_contact_distance(StepStats *stats) {
   std::vector<ContactStencil> contacts;
-  collect_contacts(X_, contacts);
+  collect_contacts(X_, contacts, stats);
   double d = std::numeric_limits<double>::infinity();
   for (const auto &c : contacts) d = std::min(d, std::sqrt(stencil_distance(c, X_.data(), Order::Value).squared_distance));
   return d;
@@ -217,21 +231,6 @@ double ClothSolver::max_strain() const {
     s = std::max(s, max_stretch(row(X_, faces_[3 * f]), row(X_, faces_[3 * f + 1]), row(X_, faces_[3 * f + 2]), rest_[f]));
   }
   return s;
-}
-
-void ClothSolver::begin_step_for_testing(double kappa) {
-  Xt_ = X_;
-  xhat_.resize(3 * n_);
-  for (std::size_t i = 0; i < 3 * n_; ++i) xhat_[i] = X_[i] + settings_.dt * V_[i];
-  kappa_ = kappa;
-  build_friction();
-}
-
-double ClothSolver::incremental_potential(const double *x, Order order, bool project, VecX *gradient,
-                                          std::vector<Triplet> *hessian) {
-  std::vector<double> X = X_;
-  std::copy(x, x + 3 * n_, X.begin());
-  return evaluate(X, order, project, false, gradient, hessian, nullptr, nullptr);
 }
 
 }  // namespace dwnb::cloth

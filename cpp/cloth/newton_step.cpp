@@ -20,21 +20,25 @@ double now_s() { return std::chrono::duration<double>(Clock::now().time_since_ep
 Vec3 row(const std::vector<double> &X, std::int32_t i) { return Vec3(X[3 * i], X[3 * i + 1], X[3 * i + 2]); }
 }  // namespace
 
-void ClothSolver::compute_kappa() {
+void ClothSolver::compute_kappa(StepStats *stats) {
   // Balance the barrier's gradient against the rest of the potential's at x_t
   // (IPC's initial stiffness), within [kappa_min, kappa_max].
   auto saved_friction = std::move(friction_);
   friction_.clear();
   kappa_ = 0;
-  VecX gE;
-  evaluate(X_, Order::Gradient, false, true, &gE, nullptr, nullptr, nullptr);
+  EvalRequest request;
+  request.order = Order::Gradient;
+  request.stats = stats;
+  EvalResult at_xt;
+  evaluate(X_, request, at_xt);
+  const VecX &gE = at_xt.gradient;
   friction_ = std::move(saved_friction);
   // The barrier's own gradient, summed directly: as the difference of two parallel
   // evaluations (kappa 1 minus kappa 0) it was thread-order round-off when no contact
   // was active, and -gB.gE / |gB|^2 of that noise picked kappa_min or kappa_max at random.
   VecX gB = VecX::Zero(static_cast<Eigen::Index>(ndof_));
   std::vector<ContactStencil> contacts;
-  collect_contacts(X_, contacts);
+  collect_contacts(X_, contacts, stats);
   for (const ContactStencil &c : contacts) {
     const ContactValue cv = contact_potential(c, X_.data(), barrier_, Order::Gradient);
     if (cv.gradient.squaredNorm() == 0) continue;
@@ -47,11 +51,11 @@ void ClothSolver::compute_kappa() {
   kappa_ = std::clamp(k, kappa_min_, kappa_max_);
 }
 
-void ClothSolver::build_friction() {
+void ClothSolver::build_friction(StepStats *stats) {
   friction_.clear();
   if (material_.friction <= 0) return;
   std::vector<ContactStencil> contacts;
-  collect_contacts(X_, contacts);
+  collect_contacts(X_, contacts, stats);
   for (const ContactStencil &c : contacts) {
     const ContactValue cv = contact_potential(c, X_.data(), barrier_, Order::Value);
     if (!(cv.distance < barrier_.active_distance()) || !(cv.distance > 0)) continue;
@@ -69,25 +73,20 @@ void ClothSolver::build_friction() {
   }
 }
 
-void ClothSolver::newton(StepStats &st, double deadline) {
-  if (!linear_solver_) {
-    linear_solver_ = std::make_unique<NewtonLinearSolver>(static_cast<LinearSolverKind>(settings_.linear_solver),
-                                                          settings_.reuse_symbolic);
-  }
+void ClothSolver::newton(StepStats &st) {
+  if (!linear_solver_) linear_solver_ = std::make_unique<NewtonLinearSolver>(settings_.linear_solver, settings_.reuse_symbolic);
   if (constant_hessian_.rows() != static_cast<Eigen::Index>(ndof_)) build_constant_hessian();
-  struct Restore {
-    const std::vector<ContactStencil> *&p;
-    bool &skip;
-    ~Restore() {
-      p = nullptr;
-      skip = false;
-    }
-  } restore{contact_candidates_, skip_constant_hessian_};
-  skip_constant_hessian_ = true;
   const int analyses0 = linear_solver_->analyses();
   Eigen::SparseMatrix<double> H(static_cast<Eigen::Index>(ndof_), static_cast<Eigen::Index>(ndof_));
-  std::vector<Triplet> trips;
-  VecX g;
+  // The Newton evaluations: gradient and Hessian (without the constant part, added
+  // below) over the stencils of the current iterate; `ev` keeps its buffers across
+  // iterations.
+  EvalRequest newton_eval;
+  newton_eval.order = Order::Hessian;
+  newton_eval.skip_constant_hessian = true;
+  newton_eval.stats = &st;
+  EvalResult ev;
+  const VecX &g = ev.gradient;
   std::vector<double> P(X_.size(), 0.0), trial(X_.size());
   const double dt = settings_.dt;
   double prev_gap = std::numeric_limits<double>::infinity();
@@ -95,7 +94,7 @@ void ClothSolver::newton(StepStats &st, double deadline) {
   // The stencils at X_ (a static sweep), then after each iteration those of its
   // swept segment, which hold the accepted point.
   std::vector<ContactStencil> here, swept;
-  collect_contacts(X_, here);
+  collect_contacts(X_, here, &st);
   int stalled = 0, prev_contacts = -1, ccd_limited_here = 0;
   double last_alpha = 1, last_pinf_dt = 0;
   double prev_kappa = kappa_;
@@ -113,33 +112,33 @@ void ClothSolver::newton(StepStats &st, double deadline) {
                     "; %d of them cut short by CCD, last step fraction %.3g, last |p|_inf / dt %.3g m/s, "
                     "smallest gap above the thickness %.3g m, kappa %.3g)",
                     ccd_limited_here, last_alpha, last_pinf_dt, prev_gap, kappa_);
-      throw std::runtime_error("cloth step: Newton did not converge in " + std::to_string(it) +
-                               " iterations (max_newton_iterations" + why);
+      throw StepFailed("cloth step: Newton did not converge in " + std::to_string(it) +
+                       " iterations (max_newton_iterations" + why);
     }
-    if (now_s() > deadline) {
-      throw std::runtime_error("cloth step: exceeded max_step_seconds = " + std::to_string(settings_.max_step_seconds) +
-                               " s after " + std::to_string(st.newton_iterations) + " Newton iterations");
-    }
-    contact_candidates_ = &here;
-    double dmin_now;
+    newton_eval.candidates = &here;
     // Newton with the exact Hessian when it is positive definite (the mass term usually
     // makes it so), which converges much faster than per-element projection where the
     // membrane is compressed; projected Newton when the factorisation says it is not.
     const bool exact = settings_.exact_hessian_first;
-    int contacts_now = 0;
-    double E = evaluate(X_, Order::Hessian, !exact, true, &g, &trips, &dmin_now, &contacts_now);
-    if (!std::isfinite(E)) throw std::runtime_error("cloth step: the incremental potential is not finite at an iterate");
+    newton_eval.project = !exact;
+    evaluate(X_, newton_eval, ev);
+    double E = ev.energy;
+    const double dmin_now = ev.min_distance;
+    const int contacts_now = ev.num_contacts;
+    if (!std::isfinite(E)) throw StepFailed("cloth step: the incremental potential is not finite at an iterate");
     double ts = now_s();
-    H.setFromTriplets(trips.begin(), trips.end());
+    H.setFromTriplets(ev.hessian.begin(), ev.hessian.end());
     H += constant_hessian_;
     VecX p;
     bool ok = linear_solver_->solve(H, -g, p) && g.dot(p) < 0;
     if (!ok && exact) {
       ++st.projected_iterations;
       st.time_solve += now_s() - ts;
-      E = evaluate(X_, Order::Hessian, true, true, &g, &trips, &dmin_now, nullptr);
+      newton_eval.project = true;
+      evaluate(X_, newton_eval, ev);
+      E = ev.energy;
       ts = now_s();
-      H.setFromTriplets(trips.begin(), trips.end());
+      H.setFromTriplets(ev.hessian.begin(), ev.hessian.end());
       H += constant_hessian_;
       ok = linear_solver_->solve(H, -g, p);
     } else if (!exact) {
@@ -152,10 +151,10 @@ void ClothSolver::newton(StepStats &st, double deadline) {
       // (always in the pattern), growing the shift relative to the largest diagonal
       // entry, Levenberg-Marquardt style; as a last resort take the diagonally scaled
       // gradient, a descent direction the CCD line search still keeps safe.
-      if (!g.allFinite()) throw std::runtime_error("cloth step: the gradient is not finite");
+      if (!g.allFinite()) throw StepFailed("cloth step: the gradient is not finite");
       double max_diag = 0.0;
       for (Eigen::Index k = 0; k < H.rows(); ++k) max_diag = std::max(max_diag, std::abs(H.coeff(k, k)));
-      if (!std::isfinite(max_diag)) throw std::runtime_error("cloth step: the Hessian is not finite");
+      if (!std::isfinite(max_diag)) throw StepFailed("cloth step: the Hessian is not finite");
       double shift = std::max(1e-8 * average_mass_, 1e-14 * max_diag);
       for (int attempt = 0; attempt < 6 && !ok; ++attempt, shift *= 100.0) {
         for (Eigen::Index k = 0; k < H.rows(); ++k) H.coeffRef(k, k) += shift;
@@ -187,21 +186,20 @@ void ClothSolver::newton(StepStats &st, double deadline) {
       if (dof_[i] >= 0)
         for (int k = 0; k < 3; ++k) P[3 * i + k] = p[dof_[i] + k];
     // One sweep: the CCD bound and every stencil the line search can meet.
-    double alpha = sweep(X_, &P, &swept);
-    contact_candidates_ = &swept;
+    double alpha = sweep(X_, &P, &swept, &st);
     if (alpha < 1) {
       ++st.ccd_limited_steps;
       ++ccd_limited_here;
     }
     last_pinf_dt = pinf / dt;
-    if (!(alpha > 0)) throw std::runtime_error("cloth step: CCD allows no motion (a pair is at the thickness)");
+    if (!(alpha > 0)) throw StepFailed("cloth step: CCD allows no motion (a pair is at the thickness)");
     const double slope = g.dot(p);
     bool accepted = false;
     double E_accepted = E;
     const double alpha_full = alpha;
     for (int ls = 0; ls < 60; ++ls) {
       for (std::size_t i = 0; i < X_.size(); ++i) trial[i] = X_[i] + alpha * P[i];
-      const double Et = evaluate(trial, Order::Value, false, true, nullptr, nullptr, nullptr, nullptr);
+      const double Et = energy(trial, &swept, &st);
       if (Et <= E + 1e-4 * alpha * std::min(slope, 0.0)) {
         accepted = true;
         E_accepted = Et;
@@ -214,7 +212,7 @@ void ClothSolver::newton(StepStats &st, double deadline) {
       // Round-off can hide the last decrease near the optimum.
       if (pinf / dt <= 10 * settings_.newton_tolerance) break;
       if (!settings_.strict_convergence && pinf <= v_rel_dt && decrement <= 100 * free_mass_ * v_tol_dt * v_tol_dt) break;
-      throw std::runtime_error("cloth step: line search found no decrease (|p|_inf / dt = " + std::to_string(pinf / dt) + " m/s)");
+      throw StepFailed("cloth step: line search found no decrease (|p|_inf / dt = " + std::to_string(pinf / dt) + " m/s)");
     }
     last_alpha = alpha;
     X_.swap(trial);
@@ -261,12 +259,7 @@ StepStats ClothSolver::step(const double *obstacle_t1, const double *fixed_t1, c
 
 StepStats ClothSolver::step_once(const double *obstacle_t1, const double *fixed_t1, const double *carry) {
   StepStats st;
-  active_stats_ = &st;
-  struct Reset {
-    StepStats *&p;
-    ~Reset() { p = nullptr; }
-  } reset{active_stats_};
-  const double t_begin = now_s(), deadline = t_begin + settings_.max_step_seconds;
+  const double t_begin = now_s();
   // Kinematic targets.
   std::vector<double> target = X_;
   if (obstacle_t1) {
@@ -286,12 +279,12 @@ StepStats ClothSolver::step_once(const double *obstacle_t1, const double *fixed_
     for (std::size_t i = 0; i < 3 * n_; ++i)
       if (!std::isfinite(carry[i])) throw std::invalid_argument("carry: row " + std::to_string(i / 3) + " is not finite");
   }
-  if (settings_.check_intersections) check_start_state(false);
+  if (settings_.check_intersections) check_start_state(false, &st);
   Xt_ = X_;
   xhat_.resize(3 * n_);
   for (std::size_t i = 0; i < 3 * n_; ++i) xhat_[i] = X_[i] + settings_.dt * V_[i];
-  compute_kappa();
-  build_friction();
+  compute_kappa(&st);
+  build_friction(&st);
   // Kinematic stages: move the scripted vertices as far as CCD allows, let Newton
   // push the cloth out of the way, and repeat until they reach their targets.
   std::vector<double> D(X_.size(), 0.0);
@@ -300,9 +293,9 @@ StepStats ClothSolver::step_once(const double *obstacle_t1, const double *fixed_
   int blocked_stages = 0;  // stages in a row that could not move the kinematic vertices at all
   for (int stage = 0;; ++stage) {
     if (stage >= settings_.max_kinematic_stages) {
-      throw std::runtime_error("cloth step: obstacles or fixed vertices could not reach their targets in " +
-                               std::to_string(stage) + " CCD-safe stages (max_kinematic_stages; fraction of the "
-                               "remaining motion made by each stage:" + fractions + ")");
+      throw StepFailed("cloth step: obstacles or fixed vertices could not reach their targets in " +
+                       std::to_string(stage) + " CCD-safe stages (max_kinematic_stages; fraction of the "
+                       "remaining motion made by each stage:" + fractions + ")");
     }
     bool any = false;
     for (std::size_t i = 0; i < X_.size(); ++i) {
@@ -318,15 +311,15 @@ StepStats ClothSolver::step_once(const double *obstacle_t1, const double *fixed_
       auto feasible = [&](const std::vector<double> &M, double a) {
         for (int k = 0; k <= 40; ++k, a *= 0.5) {
           for (std::size_t i = 0; i < X_.size(); ++i) trial[i] = X_[i] + a * M[i];
-          if (std::isfinite(evaluate(trial, Order::Value, false, true, nullptr, nullptr, nullptr, nullptr))) return a;
+          if (std::isfinite(energy(trial, nullptr, &st))) return a;
         }
         over_stretched = true;
         return 0.0;
       };
-      const double ccd_alpha = std::min(1.0, ccd_step_bound(X_, D));
+      const double ccd_alpha = std::min(1.0, ccd_step_bound(X_, D, &st));
       alpha = ccd_alpha > 0 ? feasible(D, ccd_alpha) : 0.0;
       auto consider = [&](std::vector<double> &M) {
-        double a = std::min(1.0, ccd_step_bound(X_, M));
+        double a = std::min(1.0, ccd_step_bound(X_, M, &st));
         if (!(a > alpha)) return;
         a = feasible(M, a);
         if (a > alpha) {
@@ -340,7 +333,7 @@ StepStats ClothSolver::step_once(const double *obstacle_t1, const double *fixed_
         // seams) blocks it: try carrying the cloth in contact along with the obstacle
         // part it touches, which the CCD bound of the combined motion then checks.
         const std::vector<double> plain = D;
-        std::vector<double> C = carried_motion(plain);
+        std::vector<double> C = carried_motion(plain, &st);
         consider(C);
         if (carry && alpha < 1) {
           // the caller's carry, for the part of the motion still to do
@@ -357,8 +350,8 @@ StepStats ClothSolver::step_once(const double *obstacle_t1, const double *fixed_
         // barrier's gradient is steep at the thickness) and try again, a few times.
         if (++blocked_stages >= 3) {
           if (ccd_alpha > 0 && over_stretched)
-            throw std::runtime_error("cloth step: kinematic vertices exceed the strain limit however little they move");
-          throw std::runtime_error("cloth step: a kinematic vertex is at the thickness and cannot move");
+            throw StepFailed("cloth step: kinematic vertices exceed the strain limit however little they move");
+          throw StepFailed("cloth step: a kinematic vertex is at the thickness and cannot move");
         }
         alpha = 0;
       } else {
@@ -376,13 +369,19 @@ StepStats ClothSolver::step_once(const double *obstacle_t1, const double *fixed_
     }
     remaining *= 1 - alpha;
     ++st.kinematic_stages;
-    newton(st, deadline);
+    newton(st);
     if (alpha >= 1) break;
   }
   for (std::size_t i = 0; i < 3 * n_; ++i) V_[i] = (X_[i] - Xt_[i]) / settings_.dt;
-  double dmin;
-  st.energy = evaluate(X_, Order::Value, false, true, nullptr, nullptr, &dmin, &st.num_contacts);
-  st.min_distance = dmin;
+  {
+    EvalRequest request;
+    request.stats = &st;
+    EvalResult end;
+    evaluate(X_, request, end);
+    st.energy = end.energy;
+    st.min_distance = end.min_distance;
+    st.num_contacts = end.num_contacts;
+  }
   st.max_strain = max_strain();
   for (std::size_t i = 0; i < n_; ++i) st.max_speed = std::max(st.max_speed, row(V_, static_cast<std::int32_t>(i)).norm());
   st.kappa = kappa_;
@@ -390,12 +389,12 @@ StepStats ClothSolver::step_once(const double *obstacle_t1, const double *fixed_
   return st;
 }
 
-std::vector<double> ClothSolver::carried_motion(const std::vector<double> &D) {
+std::vector<double> ClothSolver::carried_motion(const std::vector<double> &D, StepStats *stats) {
   // D moves the kinematic vertices only. Each free cloth vertex of a contact stencil
   // (within dmin + dhat) whose other side is kinematic gets that side's mean motion;
   // a vertex in several stencils takes the largest.
   std::vector<ContactStencil> contacts;
-  collect_contacts(X_, contacts);
+  collect_contacts(X_, contacts, stats);
   std::vector<double> C = D, best(n_, 0.0);
   auto kinematic = [&](std::int32_t v) { return dof_[v] < 0; };
   for (const ContactStencil &c : contacts) {

@@ -46,7 +46,7 @@ bool stencil_less(const ContactStencil &a, const ContactStencil &b) {
 }  // namespace
 
 double ClothSolver::sweep(const std::vector<double> &X, const std::vector<double> *P,
-                          std::vector<ContactStencil> *contacts) {
+                          std::vector<ContactStencil> *contacts, StepStats *stats) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t nt = n_ + m_;
   const double dmin = barrier_.dmin, eta = settings_.ccd_eta, active = barrier_.active_distance();
@@ -214,15 +214,15 @@ double ClothSolver::sweep(const std::vector<double> &X, const std::vector<double
                                 [](const ContactStencil &x, const ContactStencil &y) { return x.kind == y.kind && x.v == y.v; }),
                     contacts->end());
   }
-  if (active_stats_) {
+  if (stats) {
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    (P ? active_stats_->time_ccd : active_stats_->time_broad_phase) += dt;
+    (P ? stats->time_ccd : stats->time_broad_phase) += dt;
   }
   return alpha;
 }
 
-double ClothSolver::ccd_step_bound(const std::vector<double> &X, const std::vector<double> &P) {
-  return sweep(X, &P, nullptr);
+double ClothSolver::ccd_step_bound(const std::vector<double> &X, const std::vector<double> &P, StepStats *stats) {
+  return sweep(X, &P, nullptr, stats);
 }
 
 double ClothSolver::collision_free_step(const double *dx_cloth, const double *dx_obstacles) {
@@ -237,7 +237,7 @@ double ClothSolver::collision_free_step(const double *dx_cloth, const double *dx
       P[3 * n_ + i] = dx_obstacles[i];
     }
   }
-  return ccd_step_bound(X_, P);
+  return ccd_step_bound(X_, P, nullptr);
 }
 
 }  // namespace dwnb::cloth

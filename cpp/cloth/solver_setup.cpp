@@ -45,7 +45,7 @@ proximity::TriangleMesh to_mesh(const double *V, std::size_t nv, const std::int3
 ClothSolver::ClothSolver(ClothDescription p, ClothMaterial material, SolverSettings settings)
     : material_(material), settings_(settings) {
   validate_and_setup(p);
-  check_start_state(true);
+  check_start_state(true, nullptr);
 }
 
 ClothSolver::~ClothSolver() = default;
@@ -59,12 +59,13 @@ void ClothSolver::validate_and_setup(const ClothDescription &p) {
   if (!(mt.bending_stiffness >= 0) || !std::isfinite(mt.bending_stiffness)) bad("bending_stiffness: expected a finite number >= 0");
   if (!(mt.friction >= 0) || !std::isfinite(mt.friction)) bad("friction: expected a finite number >= 0");
   if (!std::isfinite(mt.strain_limit)) bad("strain_limit: expected a finite number");
-  if (mt.membrane_model < 0 || mt.membrane_model > 1) bad("membrane_model: expected 0 (StVK) or 1 (tension field), got " + std::to_string(mt.membrane_model));
-  if (settings_.linear_solver < 0 || settings_.linear_solver > 3) bad("linear_solver: expected 0..3, got " + std::to_string(settings_.linear_solver));
+  // an enum class still holds any integer a C++ caller casts into it
+  const int model = static_cast<int>(mt.membrane_model), kind = static_cast<int>(settings_.linear_solver);
+  if (model < 0 || model > 1) bad("membrane_model: expected StVK or TensionField, got " + std::to_string(model));
+  if (kind < 0 || kind > 3) bad("linear_solver: expected a LinearSolverKind, got " + std::to_string(kind));
   check_positive(settings_.dt, "dt");
   check_positive(settings_.dhat, "dhat");
   check_positive(settings_.newton_tolerance, "newton_tolerance");
-  check_positive(settings_.max_step_seconds, "max_step_seconds");
   check_positive(settings_.friction_velocity, "friction_velocity");
   if (!(settings_.spring_stiffness >= 0)) bad("spring_stiffness: expected a number >= 0");
   if (!(settings_.ccd_eta > 0 && settings_.ccd_eta < 1)) bad("ccd_eta: expected 0 < eta < 1");
@@ -103,8 +104,7 @@ void ClothSolver::validate_and_setup(const ClothDescription &p) {
     rest_.push_back(membrane_rest(Vec2(r[0], r[1]), Vec2(r[2], r[3]), Vec2(r[4], r[5]), what.c_str()));
     areas[f] = rest_.back().area;
   }
-  membrane_ = {mt.young_modulus, mt.poisson_ratio, mt.thickness, mt.strain_limit,
-               static_cast<MembraneModel>(mt.membrane_model)};
+  membrane_ = {mt.young_modulus, mt.poisson_ratio, mt.thickness, mt.strain_limit, mt.membrane_model};
   barrier_ = {settings_.dhat, mt.thickness};
   mass_ = lumped_masses(n_, faces_, areas, mt.density * mt.thickness);
   for (std::size_t i = 0; i < n_; ++i) {
@@ -241,10 +241,12 @@ void ClothSolver::build_hinges(const std::vector<double> &rest) {
   }
 }
 
-void ClothSolver::check_start_state(bool construction) {
+void ClothSolver::check_start_state(bool construction, StepStats *stats) {
+  // Given (construction, set_state) it is bad input; reached by a step, the solver
+  // cannot go on from there.
   auto fail = [&](const std::string &msg) {
     if (construction) throw std::invalid_argument(msg);
-    throw std::runtime_error(msg);
+    throw SolverError(msg);
   };
   const IntersectingPair hit = find_intersection(X_, faces_, obstacle_faces_, settings_.self_collision, &seam_rep_);
   if (hit.face_b >= 0) {
@@ -255,7 +257,7 @@ void ClothSolver::check_start_state(bool construction) {
     fail("cloth state intersects: cloth face " + std::to_string(hit.face_a) + " crosses " + b +
          " (CCD is never run from an intersecting state)");
   }
-  const double d = current_min_distance();
+  const double d = min_contact_distance(stats);
   if (d <= barrier_.dmin) {
     fail("cloth state is within the thickness: a contact pair is " + std::to_string(d) + " m apart, thickness " +
          std::to_string(barrier_.dmin) + " m");
@@ -272,7 +274,7 @@ void ClothSolver::set_state(const double *x, const double *v) {
   std::vector<double> old(X_.begin(), X_.begin() + 3 * n_);
   std::copy(xs.begin(), xs.end(), X_.begin());
   try {
-    check_start_state(true);
+    check_start_state(true, nullptr);
   } catch (...) {
     std::copy(old.begin(), old.end(), X_.begin());
     throw;
