@@ -20,7 +20,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(embree 3.13 REQUIRED)
 
-# One folder per concept; each compiles into a static library with no Python in it.
+# One folder per concept (cpp/mesh, proximity, render, cloth); all of them compile into
+# one static library, dwnb_cpp, with no Python in it. cpp/bindings links it into the module.
 file(GLOB DWNB_MESH_SOURCES CONFIGURE_DEPENDS cpp/mesh/*.cpp)
 file(GLOB DWNB_PROXIMITY_SOURCES CONFIGURE_DEPENDS cpp/proximity/*.cpp cpp/render/*.cpp)
 file(GLOB DWNB_CLOTH_SOURCES CONFIGURE_DEPENDS cpp/cloth/*.cpp)
@@ -46,4 +47,33 @@ endif()
 
 nanobind_add_module(_core NB_STATIC NOMINSIZE ${DWNB_BINDING_SOURCES})
 target_link_libraries(_core PRIVATE dwnb_cpp)
+# Built into <build>/dwnb/, the layout stubgen imports it from (as dwnb._core, below).
+set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/dwnb)
 install(TARGETS _core LIBRARY DESTINATION dwnb)
+
+# Type stubs of dwnb._core, generated from the built module at build time by nanobind's
+# stubgen and installed next to it. Its submodules (cloth, cloth.testing) make them a
+# stub package: dwnb/_core/__init__.pyi, dwnb/_core/cloth/__init__.pyi and
+# dwnb/_core/cloth/testing.pyi (type checkers read dwnb/_core/ for the stubs; Python
+# imports the extension module beside it). This is what
+# nanobind_add_stub(RECURSIVE MODULE dwnb._core ...) runs, except that Python runs
+# with -I -S: with site-packages, `import dwnb` finds an installed dwnb, or an editable
+# install's source tree, before the build tree, so the stubs would describe the
+# previously built module or fail to import it. stubgen and _core need only the
+# standard library.
+if(EXISTS "${NB_DIR}/src/stubgen.py")
+  set(DWNB_STUBGEN "${NB_DIR}/src/stubgen.py")
+else()
+  set(DWNB_STUBGEN "${NB_DIR}/stubgen.py")
+endif()
+set(DWNB_STUB_DIR ${CMAKE_CURRENT_BINARY_DIR}/dwnb/_core)
+set(DWNB_STUBS ${DWNB_STUB_DIR}/__init__.pyi ${DWNB_STUB_DIR}/cloth/__init__.pyi ${DWNB_STUB_DIR}/cloth/testing.pyi)
+add_custom_command(
+  OUTPUT ${DWNB_STUBS}
+  COMMAND "${Python_EXECUTABLE}" -I -S "${DWNB_STUBGEN}" -q -r -i "${CMAKE_CURRENT_BINARY_DIR}" -m dwnb._core
+          -O "${CMAKE_CURRENT_BINARY_DIR}/dwnb"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+  DEPENDS _core "${DWNB_STUBGEN}"
+  COMMENT "Generating the dwnb._core stubs")
+add_custom_target(_core_stubs ALL DEPENDS ${DWNB_STUBS})
+install(DIRECTORY ${DWNB_STUB_DIR} DESTINATION dwnb FILES_MATCHING PATTERN "*.pyi")
