@@ -30,7 +30,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     import dwnb
-    from dwnb import cloth
+    from dwnb.core import cloth
 
 
     pattern = dwnb.load_pattern(ROOT / "dwnb/data/patterns/neuraltailor/basic_tee/tee.json")

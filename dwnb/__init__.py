@@ -12,7 +12,8 @@ from dwnb.body.estimate import PoseEstimate, estimate_pose
 from dwnb.body.fit import BodyFit, fit_body
 from dwnb.canonicalise import OfflineCanonicaliser, canonical_camera
 from dwnb.core.camera import Camera
-from dwnb.core.cloth import ClothMaterial, ClothSolver, SimulationResult, SolverSettings, StepFigures, simulate
+from dwnb.core.cloth import (ClothMaterial, ClothSolver, SimulationResult, SolverError, SolverSettings, StepFailed,
+                             StepFigures, simulate)
 from dwnb.core.proximity import ClosestPoints, ProximityScene, closest_points, contains, signed_distance
 from dwnb.core.render import Light, RenderMesh, RenderResult, render
 from dwnb.drape import DrapeConfig, DrapeError, DrapeResult, drape, repose
@@ -29,7 +30,8 @@ __all__ = [
     "mesh_pattern",
     # the C++ core
     "Camera", "ClosestPoints", "ClothMaterial", "ClothSolver", "Light", "ProximityScene", "RenderMesh",
-    "RenderResult", "SimulationResult", "SolverSettings", "StepFigures", "closest_points", "contains", "render",
+    "RenderResult", "SimulationResult", "SolverError", "SolverSettings", "StepFailed", "StepFigures", "closest_points",
+    "contains", "render",
     "signed_distance", "simulate",
     # the body
     "Body", "BodyFit", "Pose", "PoseEstimate", "Shape", "estimate_pose", "fit_body", "interpolate_poses",

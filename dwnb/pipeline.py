@@ -204,7 +204,7 @@ class Pipeline:
         self.segmenter: Segmenter = segmenter or segment
         self._predictor = predictor
         self.pose_estimator: PoseEstimator = pose_estimator or estimate_pose
-        self.fitter: Fitter = fitter or fit_body
+        self.fitter: Fitter = fitter or _fit
         # where the solver cannot carry the garment all the way into the fitted pose, the
         # run keeps it as far as it got (the drape report's notes say how far)
         self.draper: Draper = draper or PoseDraper(
@@ -227,7 +227,7 @@ class Pipeline:
 
     def __repr__(self) -> str:
         def name(s: object) -> str:
-            return getattr(s, "name", None) or getattr(s, "__name__", type(s).__name__)
+            return str(getattr(s, "name", None) or getattr(s, "__name__", type(s).__name__))
 
         return (f"Pipeline(canonicaliser={name(self.canonicaliser)}, segmenter={name(self.segmenter)}, "
                 f"predictor={name(self._predictor) if self._predictor else 'retrieval'}, drape={self.drape})")
@@ -264,6 +264,11 @@ class Pipeline:
             return seg, [canonical.warp.warp_mask(m) for m in seg.garment_masks()], canonical.target_landmarks
         cpose = self.pose_estimator(canonical.image)
         return seg, list(self.segmenter(canonical.image, cpose).garment_masks()), cpose.landmarks
+
+
+def _fit(estimate: PoseEstimate) -> BodyFit:
+    """The default fit stage: dwnb.body.fit.fit_body on the estimate, default settings."""
+    return fit_body(estimate)
 
 
 class _Run:

@@ -63,7 +63,7 @@ def _fit_scale(shape, kind: str) -> float:
     return float(np.clip(r, 0.85, 1.35))
 
 
-_DEFAULT_MEASUREMENTS = []
+_DEFAULT_MEASUREMENTS: list = []
 
 
 def _default_measurements():
@@ -112,8 +112,9 @@ def _drape_config(s: dict, max_edge: float):
                        max_open_gap=float(s.get("max_open_gap", 0.006)),
                        # a pose step the solver cannot take is retried as two half steps, once
                        max_pose_split=int(s.get("max_pose_split", 1)),
-                       settings=SolverSettings(max_step_seconds=float(s.get("max_step_seconds", 120.0)),
-                                               spring_stiffness=float(s.get("spring_stiffness", 5000.0)),
+                       settings=SolverSettings(spring_stiffness=float(s.get("spring_stiffness", 5000.0)),
+                                               # caps in iterations, never in seconds: a sample is the same on any machine
+                                               max_newton_iterations=int(s.get("max_newton_iterations", 500)),
                                                # a repose that needs more stages is given up early
                                                max_kinematic_stages=int(s.get("max_kinematic_stages", 16))))
 
