@@ -1,8 +1,8 @@
 """Drape: place a pattern around a body, free it from the body, sew it and carry it into a pose."""
 from dwnb.drape.drape import DrapeCancelled, DrapeConfig, DrapeError, drape, repose
 from dwnb.drape.layers import garment_layers
-from dwnb.drape.placement import fit_waistbands
 from dwnb.drape.prepass import PrepassReport, push_out_of_body
+from dwnb.drape.sizing import fit_waistbands
 from dwnb.drape.stage import PoseDraper
 from dwnb.drape.waist import waist_triangles
 from dwnb.stages import DrapeReport, DrapeResult

@@ -32,7 +32,7 @@ from dwnb.pattern.kinds import LOWER, UPPER
 from dwnb.units import CM
 
 __all__ = ["SOURCE_FRAMES", "Landmarks", "body_landmarks", "design_frame", "design_pose", "placement_offset", "garment_kind",
-           "is_waistband", "torso_girth", "fit_waistbands"]
+           "vertical_alignment"]
 
 
 @dataclass(frozen=True)
@@ -75,10 +75,12 @@ def garment_kind(pattern, top_y_cm: float) -> str:
     return UPPER if top_y_cm > (frame.shoulder_y + frame.waist_y) / 2 else LOWER
 
 
-def body_landmarks(body) -> Landmarks:
-    """Shoulder line and waist height of a (T- or A-posed) body, from its skin."""
+def body_landmarks(body, scene: ProximityScene | None = None) -> Landmarks:
+    """Shoulder line and waist height of a (T- or A-posed) body, from its skin; ``scene``, a
+    ProximityScene over ``body.skin`` (a BodyObstacle's), is used instead of building one."""
     V, F = body.skin
-    scene = ProximityScene([(V, F)])
+    if scene is None:
+        scene = ProximityScene([(V, F)])
     ls, rs = body.keypoint("left_shoulder"), body.keypoint("right_shoulder")
     centre_x = float((ls[0] + rs[0]) / 2)
     half = abs(float(ls[0] - rs[0])) / 4
@@ -102,7 +104,7 @@ def body_landmarks(body) -> Landmarks:
     return Landmarks(shoulder_y, waist_y, centre_x)
 
 
-def _vertical_alignment(pattern, kind: str, marks: Landmarks) -> tuple[float, float]:
+def vertical_alignment(pattern, kind: str, marks: Landmarks) -> tuple[float, float]:
     """The body height (m) a garment of ``kind`` is attached at (shoulder line or waist)
     and the vertical shift (m) that brings its source frame's one there."""
     frame = SOURCE_FRAMES[design_frame(pattern)]
@@ -110,13 +112,15 @@ def _vertical_alignment(pattern, kind: str, marks: Landmarks) -> tuple[float, fl
     return target, target - (frame.shoulder_y if kind == UPPER else frame.waist_y) * CM
 
 
-def placement_offset(pattern, vertices_m: np.ndarray, body) -> tuple[np.ndarray, str]:
+def placement_offset(pattern, vertices_m: np.ndarray, body,
+                     scene: ProximityScene | None = None) -> tuple[np.ndarray, str]:
     """The translation (3,) in metres that puts a garment placed by its pattern
-    (vertices in metres, in the source frame) on ``body``, and the garment kind."""
+    (vertices in metres, in the source frame) on ``body``, and the garment kind
+    (``scene``: as in ``body_landmarks``)."""
     top_cm = float(vertices_m[:, 1].max()) / CM
     kind = garment_kind(pattern, top_cm)
-    marks = body_landmarks(body)
-    target, dy = _vertical_alignment(pattern, kind, marks)
+    marks = body_landmarks(body, scene)
+    target, dy = vertical_alignment(pattern, kind, marks)
     # horizontally: centre on the torso at the garment's attachment height
     V, _ = body.skin
     band = np.abs(V[:, 1] - target + (0.06 if kind == UPPER else -0.02)) < 0.01
@@ -127,58 +131,3 @@ def placement_offset(pattern, vertices_m: np.ndarray, body) -> tuple[np.ndarray,
     garment_x = float(0.5 * (g[:, 0].min() + g[:, 0].max()))
     garment_z = float(0.5 * (g[:, 2].min() + g[:, 2].max()))
     return np.array([marks.centre_x - garment_x, dy, body_z - garment_z]), kind
-
-
-def is_waistband(panel) -> bool:
-    """A band that closes around the waist: NeuralTailor names them ``wb_*``."""
-    name = panel.name.lower()
-    return name.startswith("wb_") or "waistband" in name
-
-
-def torso_girth(body, y0: float, y1: float, step: float = 0.005) -> float:
-    """The largest convex-hull perimeter (m) of the body's torso cross-sections between
-    heights y0 and y1 (m): the length a band there must at least have to go around."""
-    from scipy.spatial import ConvexHull
-
-    V, _ = body.skin
-    ls, rs = body.keypoint("left_shoulder"), body.keypoint("right_shoulder")
-    cx, half = 0.5 * (ls[0] + rs[0]), 0.6 * abs(ls[0] - rs[0])
-    best = 0.0
-    for y in np.arange(min(y0, y1), max(y0, y1) + step / 2, step):
-        pts = V[(np.abs(V[:, 1] - y) < 0.004) & (np.abs(V[:, 0] - cx) < half)][:, [0, 2]]
-        if len(pts) >= 8:
-            best = max(best, float(ConvexHull(pts).area))  # a 2D hull's "area" is its perimeter
-    return best
-
-
-def fit_waistbands(pattern, body, ease: float = 0.04):
-    """A copy of ``pattern`` whose waistbands (``is_waistband``) are lengthened, where
-    they would be too short to close around ``body`` at the height they are placed at,
-    to that girth plus ``ease``; and the factor they were lengthened by (1.0: the pattern
-    is returned unchanged).
-
-    NeuralTailor's waistband templates are 52 cm around whatever the design, less than
-    most bodies' waists (the default anny body's is 73.5 cm): sewn as they are, their
-    side seams stay ~10 cm open against the strain limit. The bands are stretched along
-    their length (their panel's x axis) about their centre; the seams to the trousers or
-    skirt below are gathers already, and stay so. Garments without bands are untouched.
-    """
-    bands = [p for p in pattern.panels.values() if is_waistband(p)]
-    if not bands:
-        return pattern, 1.0
-    corners = np.concatenate([p.to_3d(p.vertices) for p in pattern.panels.values()]) * CM
-    kind = garment_kind(pattern, float(corners[:, 1].max()) / CM)
-    _, dy = _vertical_alignment(pattern, kind, body_landmarks(body))
-    band_y = np.concatenate([p.to_3d(p.vertices)[:, 1] for p in bands]) * CM + dy
-    girth = torso_girth(body, float(band_y.min()), float(band_y.max()))
-    length = sum(float(np.ptp(p.vertices[:, 0])) for p in bands) * CM
-    if girth <= 0 or length >= girth * (1 + ease):
-        return pattern, 1.0
-    factor = girth * (1 + ease) / length
-    out = pattern.copy()
-    for p in out.panels.values():
-        if is_waistband(p):
-            cx = 0.5 * (p.vertices[:, 0].min() + p.vertices[:, 0].max())
-            p.vertices = p.vertices.copy()
-            p.vertices[:, 0] = cx + (p.vertices[:, 0] - cx) * factor
-    return out, float(factor)

@@ -82,13 +82,16 @@ def _project_distance(x: np.ndarray, pairs: np.ndarray, rest: np.ndarray, stiffn
 
 def push_out_of_body(garment_vertices, garment_faces, body_vertices, body_faces, clearance: float = 0.003,
                      stretch: float = 1.0, bending: float = 0.5, iterations: int = 300, constraint_passes: int = 4,
-                     tolerance: float = 2e-4, fixed=None, max_strain: float = 0.5) -> tuple[np.ndarray, PrepassReport]:
+                     tolerance: float = 2e-4, fixed=None, max_strain: float = 0.5,
+                     scene: ProximityScene | None = None) -> tuple[np.ndarray, PrepassReport]:
     """Move the garment out of the (closed) body until every vertex is at least
     ``clearance`` metres outside it, keeping edge lengths and folds stiff.
 
     garment_vertices  #V by 3 (m)      garment_faces  #F by 3
     body_vertices     #B by 3 (m)      body_faces     #G by 3, a closed surface
     fixed             optional #V bool mask of vertices that must not move
+    scene             optional ProximityScene over the body (its mesh 0: body_vertices,
+                      body_faces), used instead of building one (a BodyObstacle's)
 
     Returns the new #V by 3 positions and a PrepassReport. Raises ValueError for
     bad input and RuntimeError when the garment cannot be freed: fixed vertices
@@ -104,17 +107,86 @@ def push_out_of_body(garment_vertices, garment_faces, body_vertices, body_faces,
         if not 0 <= v <= 1:
             raise ValueError(f"{name}: stiffness must be in [0, 1], got {v}")
     movable = np.ones(len(x), bool) if fixed is None else ~np.asarray(fixed, bool).reshape(len(x))
-    scene = ProximityScene([(bv, bf)])
+    body = _Body(bv, bf, scene)
     edges = mesh_edges(faces)
     bends = bending_pairs(faces)
     rest_e = np.linalg.norm(x[edges[:, 1]] - x[edges[:, 0]], axis=1)
     rest_b = np.linalg.norm(x[bends[:, 1]] - x[bends[:, 0]], axis=1)
+    face_clearance = 0.5 * clearance  # points inside faces need only be clear of the skin
 
-    def collide(p):
-        sd = scene.signed_distance(p)
+    sd0 = body.scene.signed_distance(x)
+    if (~movable & (sd0 < 0)).any():
+        raise RuntimeError(f"push_out_of_body: {int((~movable & (sd0 < 0)).sum())} fixed vertices are inside "
+                           "the body; they cannot be pushed out")
+    moved = int(((sd0 < clearance) & movable).sum())
+    face_clear = len(faces) == 0 or body.scene.signed_distance(_face_samples(x, faces)).min() >= face_clearance
+    if moved == 0 and face_clear:
+        return x, PrepassReport(0, 0, float(sd0.min()), 0.0)
+
+    previous = np.inf
+    sd = sd0
+    it = 0
+    for it in range(1, iterations + 1):
+        x, _ = body.collide(x, clearance, movable)
+        for _ in range(constraint_passes):
+            x = _project_distance(x, edges, rest_e, stretch, movable)
+            if bending > 0 and len(bends):
+                x = _project_distance(x, bends, rest_b, bending, movable)
+        x, _ = body.collide(x, clearance, movable)
+        x, sd_faces = body.collide_faces(x, faces, face_clearance, movable)
+        sd = body.scene.signed_distance(x)
+        if len(sd_faces):  # face points are pushed to half the clearance and need a tenth of it
+            sd = np.minimum(sd, sd_faces.min() + clearance - 0.1 * clearance)
+        current = _worst_stretch(x, edges, rest_e)
+        # done when the body is clear and the cloth has stopped relaxing
+        if sd.min() >= clearance - tolerance and previous - current < 1e-4:
+            break
+        previous = current
+    else:
+        if sd.min() < clearance - tolerance and _worst_stretch(x, edges, rest_e) <= max_strain:
+            raise RuntimeError(f"push_out_of_body: the garment is still {clearance - float(sd.min()):.4f} m too "
+                               f"deep in the body after {iterations} iterations (placement too far inside to free)")
+    strain = _worst_stretch(x, edges, rest_e)
+    if strain > max_strain:
+        raise RuntimeError(f"push_out_of_body: freeing the garment from the body strains it by {100 * strain:.0f}% "
+                           f"(more than {100 * max_strain:.0f}%): its placement is too deep in the body")
+    return x, PrepassReport(it, moved, float(sd.min()), strain)
+
+
+def _worst_stretch(p: np.ndarray, edges: np.ndarray, rest_e: np.ndarray) -> float:
+    """The largest |edge length / rest length - 1|."""
+    length = np.linalg.norm(p[edges[:, 1]] - p[edges[:, 0]], axis=1)
+    return float(np.max(np.abs(length / np.maximum(rest_e, 1e-12) - 1))) if len(edges) else 0.0
+
+
+# Points inside each face (centroid, edge midpoints): a coarse face whose corners are
+# all clear can still cut through a convex part of the body (a 6 cm chord over the
+# shoulder dips ~5 mm into it); such a face's corners are pushed out together.
+_FACE_WEIGHTS = np.array([[1 / 3, 1 / 3, 1 / 3], [0.5, 0.5, 0.0], [0.0, 0.5, 0.5], [0.5, 0.0, 0.5]])
+
+
+def _face_samples(p: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    return np.einsum("sk,fkd->fsd", _FACE_WEIGHTS, p[faces]).reshape(-1, 3)
+
+
+class _Body:
+    """The body's checked mesh and its proximity scene: the pre-pass's collision projections."""
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray, scene: ProximityScene | None = None):
+        self.vertices, self.faces = vertices, faces
+        if scene is None:
+            scene = ProximityScene([(vertices, faces)])
+        elif scene.vertices(0).shape != vertices.shape:
+            raise ValueError(f"scene: its mesh 0 has {len(scene.vertices(0))} vertices, the body {len(vertices)}")
+        self.scene = scene
+
+    def collide(self, p: np.ndarray, clearance: float, movable: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every movable vertex closer than ``clearance`` to the body (or inside it) moved
+        onto the surface offset by ``clearance``; and the signed distances before."""
+        sd = self.scene.signed_distance(p)
         bad = (sd < clearance) & movable
         if bad.any():
-            cp = scene.closest_points(p[bad])
+            cp = self.scene.closest_points(p[bad])
             away = p[bad] - cp.points
             norm = np.linalg.norm(away, axis=1, keepdims=True)
             direction = np.where(norm > 1e-12, away / np.maximum(norm, 1e-300), 0.0)
@@ -122,34 +194,29 @@ def push_out_of_body(garment_vertices, garment_faces, body_vertices, body_faces,
             # on the surface exactly: the face normal
             flat = norm[:, 0] <= 1e-12
             if flat.any():
-                tri = bv[bf[cp.face_ids[flat]]]
+                tri = self.vertices[self.faces[cp.face_ids[flat]]]
                 n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
                 direction[flat] = n / np.linalg.norm(n, axis=1, keepdims=True)
             p = p.copy()
             p[bad] = cp.points + direction * clearance
         return p, sd
 
-    # Points inside each face (centroid, edge midpoints): a coarse face whose corners are
-    # all clear can still cut through a convex part of the body (a 6 cm chord over the
-    # shoulder dips ~5 mm into it); such a face's corners are pushed out together.
-    weights = np.array([[1 / 3, 1 / 3, 1 / 3], [0.5, 0.5, 0.0], [0.0, 0.5, 0.5], [0.5, 0.0, 0.5]])
-    face_clearance = 0.5 * clearance  # points inside faces need only be clear of the skin
-
-    def face_samples(p):
-        return np.einsum("sk,fkd->fsd", weights, p[faces]).reshape(-1, 3)
-
-    def collide_faces(p):
-        samples = face_samples(p)
-        sd = scene.signed_distance(samples)
+    def collide_faces(self, p: np.ndarray, faces: np.ndarray, face_clearance: float,
+                      movable: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The corners of every face with a sample point (``_FACE_WEIGHTS``) closer than
+        ``face_clearance`` pushed out by what that sample needs (each corner the largest
+        push asked of it); and the samples' signed distances before."""
+        samples = _face_samples(p, faces)
+        sd = self.scene.signed_distance(samples)
         bad = sd < face_clearance
         if not bad.any():
             return p, sd
-        cp = scene.closest_points(samples[bad])
+        cp = self.scene.closest_points(samples[bad])
         away = (samples[bad] - cp.points) * np.sign(sd[bad])[:, None]
         norm = np.linalg.norm(away, axis=1, keepdims=True)
         direction = away / np.maximum(norm, 1e-12)
         push = (face_clearance - sd[bad])[:, None] * direction
-        owner = faces[np.flatnonzero(bad) // len(weights)].ravel()           # each sample's 3 corners
+        owner = faces[np.flatnonzero(bad) // len(_FACE_WEIGHTS)].ravel()           # each sample's 3 corners
         push = np.repeat(push, 3, axis=0)
         # each corner takes the largest push asked of it
         size = np.linalg.norm(push, axis=1)
@@ -162,59 +229,19 @@ def push_out_of_body(garment_vertices, garment_faces, body_vertices, body_faces,
         p[owner[pick][ok]] += push[pick][ok]
         return p, sd
 
-    sd0 = scene.signed_distance(x)
-    if (~movable & (sd0 < 0)).any():
-        raise RuntimeError(f"push_out_of_body: {int((~movable & (sd0 < 0)).sum())} fixed vertices are inside "
-                           "the body; they cannot be pushed out")
-    moved = int(((sd0 < clearance) & movable).sum())
-    face_clear = len(faces) == 0 or scene.signed_distance(face_samples(x)).min() >= face_clearance
-    if moved == 0 and face_clear:
-        return x, PrepassReport(0, 0, float(sd0.min()), 0.0)
 
-    def worst_stretch(p):
-        length = np.linalg.norm(p[edges[:, 1]] - p[edges[:, 0]], axis=1)
-        return float(np.max(np.abs(length / np.maximum(rest_e, 1e-12) - 1))) if len(edges) else 0.0
-
-    previous = np.inf
-    sd = sd0
-    it = 0
-    for it in range(1, iterations + 1):
-        x, _ = collide(x)
-        for _ in range(constraint_passes):
-            x = _project_distance(x, edges, rest_e, stretch, movable)
-            if bending > 0 and len(bends):
-                x = _project_distance(x, bends, rest_b, bending, movable)
-        x, _ = collide(x)
-        x, sd_faces = collide_faces(x)
-        sd = scene.signed_distance(x)
-        if len(sd_faces):  # face points are pushed to half the clearance and need a tenth of it
-            sd = np.minimum(sd, sd_faces.min() + clearance - 0.1 * clearance)
-        current = worst_stretch(x)
-        # done when the body is clear and the cloth has stopped relaxing
-        if sd.min() >= clearance - tolerance and previous - current < 1e-4:
-            break
-        previous = current
-    else:
-        if sd.min() < clearance - tolerance and worst_stretch(x) <= max_strain:
-            raise RuntimeError(f"push_out_of_body: the garment is still {clearance - float(sd.min()):.4f} m too "
-                               f"deep in the body after {iterations} iterations (placement too far inside to free)")
-    strain = worst_stretch(x)
-    if strain > max_strain:
-        raise RuntimeError(f"push_out_of_body: freeing the garment from the body strains it by {100 * strain:.0f}% "
-                           f"(more than {100 * max_strain:.0f}%): its placement is too deep in the body")
-    return x, PrepassReport(it, moved, float(sd.min()), strain)
-
-
-def free_faces(x, faces, body_vertices, body_faces, clearance: float = 0.004, rounds: int = 60):
+def free_faces(x, faces, body_vertices, body_faces, clearance: float = 0.004, rounds: int = 60,
+               scene: ProximityScene | None = None):
     """After push_out_of_body: faces that still cross the body (a nose or a knuckle
     poking through between a coarse face's corners) have their corners pushed
     ``clearance`` further out along the way out of the body, and the pre-pass runs
     again, until the exact test finds no crossing. Returns the positions; raises
-    RuntimeError when ``rounds`` are not enough."""
+    RuntimeError when ``rounds`` are not enough. ``scene``: as in push_out_of_body."""
     from dwnb.core.cloth import first_intersection
 
     x = np.array(x, dtype=np.float64)
-    scene = ProximityScene([(np.asarray(body_vertices), np.asarray(body_faces))])
+    if scene is None:
+        scene = ProximityScene([(np.asarray(body_vertices), np.asarray(body_faces))])
     for _ in range(rounds):
         a, b = first_intersection(x, faces, [(body_vertices, body_faces)], self_intersections=False)
         if b < 0:
@@ -225,7 +252,7 @@ def free_faces(x, faces, body_vertices, body_faces, clearance: float = 0.004, ro
         away = (x[corners] - cp.points) * np.sign(sd)[:, None]
         away /= np.maximum(np.linalg.norm(away, axis=1, keepdims=True), 1e-12)
         x[corners] += clearance * away
-        x, _ = push_out_of_body(x, faces, body_vertices, body_faces, clearance=clearance)
+        x, _ = push_out_of_body(x, faces, body_vertices, body_faces, clearance=clearance, scene=scene)
     raise RuntimeError(f"free_faces: cloth faces still cross the body after {rounds} rounds")
 
 
