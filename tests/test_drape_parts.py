@@ -176,3 +176,54 @@ def test_skin_carry_follows_the_nearest_skin():
         skin_carry(x, V0, F, V1, near=0.05, far=0.01)
     with pytest.raises(ValueError, match="obstacle_target"):
         skin_carry(x, V0, F, V1[:3])
+
+
+def test_body_obstacle_is_moved_not_rebuilt():
+    """One scene over the skin, refitted as the body moves: its queries and skin carry
+    are those of a scene built on the moved body (dwnb.core.cloth.skin_carry)."""
+    from types import SimpleNamespace
+
+    from dwnb.body import interpolate_poses, make_body, named_pose
+    from dwnb.core.cloth import skin_carry
+    from dwnb.drape.obstacle import BodyObstacle
+
+    a = make_body(pose="t_pose")
+    b = make_body(pose=interpolate_poses(a.pose, named_pose("walking"), 0.2))
+    obstacle = BodyObstacle(a)
+    scene = obstacle.scene
+    rng = np.random.default_rng(0)
+    V = a.skin[0]
+    x = V[rng.choice(len(V), 300)] + rng.normal(0.0, 0.01, (300, 3))
+    carry = obstacle.move(b, cloth=x)
+    assert obstacle.scene is scene and obstacle.body is b
+    np.testing.assert_allclose(carry, skin_carry(x, *a.skin, b.skin[0]), atol=1e-12)
+    assert np.abs(carry).max() > 0
+    np.testing.assert_allclose(obstacle.signed_distance(x), b.signed_distance(x), atol=1e-12)
+    assert obstacle.move(a) is None
+    np.testing.assert_allclose(obstacle.signed_distance(x), a.signed_distance(x), atol=1e-12)
+    with pytest.raises(ValueError, match="other faces"):
+        obstacle.move(SimpleNamespace(skin=(V, a.skin[1][:-1])))
+
+
+def test_only_the_solver_giving_up_splits_a_pose_step():
+    from dwnb.drape import DrapeCancelled, DrapeError
+    from dwnb.drape.motion import _solver_could_not_step
+
+    assert _solver_could_not_step(RuntimeError("Newton did not converge"))
+    assert not _solver_could_not_step(DrapeError("sewing: ..."))
+    assert not _solver_could_not_step(DrapeCancelled("cancelled during pose"))
+    assert not _solver_could_not_step(ValueError("vertices: not finite"))
+
+
+def test_garments_are_ordered_bottom_layer_first():
+    from types import SimpleNamespace
+
+    from dwnb.drape.outfit import layer_order
+
+    v, f = grid()
+    pieces = np.zeros((0, 2), int)
+    garments = [SimpleNamespace(faces=f, stitch_pairs=pieces) for _ in range(3)]
+    assert layer_order(garments, [v + [0, 0.5, 0], v - [0, 0.5, 0], v]) == [1, 2, 0]
+    # a garment of two pieces (not sewn together) comes where its lowest piece comes
+    two = SimpleNamespace(faces=np.vstack([f, f + len(v)]), stitch_pairs=pieces)
+    assert layer_order([garments[0], two], [v, np.vstack([v + [0, 0.6, 0], v - [0, 0.1, 0]])]) == [1, 0]

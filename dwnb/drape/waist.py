@@ -11,11 +11,17 @@ the garment as placed around the T-posed body, before it moves.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from dwnb.mesh.topology import component_labels, face_edges
+from dwnb.mesh.topology import component_labels, face_edges, weld_map
+from dwnb.pattern.kinds import LOWER
 
-__all__ = ["waist_triangles", "shrink_rest_shape", "boundary_loops", "largest_stretch"]
+if TYPE_CHECKING:
+    from dwnb.drape.run import DrapeRun
+
+__all__ = ["waist_triangles", "shrink_rest_shape", "shrink_waists", "boundary_loops", "largest_stretch"]
 
 
 def boundary_loops(faces: np.ndarray) -> list[np.ndarray]:
@@ -79,3 +85,22 @@ def shrink_rest_shape(rest_positions: np.ndarray, face_ids: np.ndarray, factor: 
     centre = tri.mean(axis=1, keepdims=True)
     out[face_ids] = centre + (tri - centre) * scale[:, None, None]
     return out
+
+
+def shrink_waists(run: DrapeRun) -> None:
+    """The drape's waist phase: every lower garment of the run's outfit gets its waist
+    triangles (``waist_triangles``, on its sewn positions, seams welded) shrunk to
+    ``config.waist_factor`` in the outfit's rest shape, within the strain limit."""
+    config, outfit = run.config, run.outfit
+    if not config.waist_factor < 1:
+        return
+    for i, (g, kind) in enumerate(zip(outfit.garments, outfit.kinds)):
+        if kind != LOWER:
+            continue
+        x = run.x[outfit.vertex_slice(i)]
+        welded = weld_map(g.num_vertices, g.stitch_pairs)[g.faces]
+        ids = waist_triangles(x, g.faces, band=config.waist_band, welded_faces=welded)
+        fs = outfit.face_slice(i)
+        outfit.rest[fs] = shrink_rest_shape(outfit.rest[fs], ids, config.waist_factor, x, g.faces,
+                                            config.material.strain_limit)
+        run.notes.append(f"{g.pattern.name}: {len(ids)} waist triangles shrunk to {config.waist_factor:g}")
