@@ -130,6 +130,38 @@ def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
     return None
 
 
+def unannotated_parameters(tree: ast.AST) -> list[str]:
+    """"line name(params)" for every public function or method (in a public scope: no
+    enclosing class is private, and functions inside functions are not walked) with a
+    parameter that has no annotation. Dunders are public; self and cls (a method's first
+    parameter) are exempt; *args and **kwargs count."""
+    found: list[str] = []
+
+    def visit(node: ast.AST, public_scope: bool, in_class: bool) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.ClassDef):
+                visit(child, public_scope and not child.name.startswith("_"), True)
+            elif isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                name = child.name
+                dunder = name.startswith("__") and name.endswith("__")
+                if not (public_scope and (dunder or not name.startswith("_"))):
+                    continue
+                a = child.args
+                params = a.posonlyargs + a.args + a.kwonlyargs
+                if in_class and params and params[0].arg in ("self", "cls"):
+                    params = params[1:]
+                bad = [p.arg for p in params if p.annotation is None]
+                if a.vararg is not None and a.vararg.annotation is None:
+                    bad.append("*" + a.vararg.arg)
+                if a.kwarg is not None and a.kwarg.annotation is None:
+                    bad.append("**" + a.kwarg.arg)
+                if bad:
+                    found.append(f"{child.lineno} {name}({', '.join(bad)})")
+
+    visit(tree, True, False)
+    return found
+
+
 def test_every_module_is_on_a_floor():
     for m in _modules():
         floor_of(m)
@@ -156,6 +188,40 @@ def test_the_checks_find_what_they_look_for():
     tree = ast.parse("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import dwnb.x\n"
                      "def f():\n    import dwnb.y\n")
     assert [a.name for n in _runtime_imports(tree) for a in n.names if a.name.startswith("dwnb")] == ["dwnb.y"]
+
+
+
+def test_public_functions_annotate_every_parameter():
+    missing = [f"{path.relative_to(PACKAGE.parent)}:{hit}"
+               for path in sorted(_modules().values())
+               for hit in unannotated_parameters(ast.parse(path.read_text(), str(path)))]
+    assert not missing, "public functions with unannotated parameters:\n" + "\n".join(missing)
+
+
+def test_the_annotation_check_finds_what_it_looks_for():
+    source = (
+        "def f(a, b: int, *args, c, **kw): pass\n"           # a, *args, c, **kw
+        "def g(a: int, /, b: int = 1, *, c: int) -> None: pass\n"
+        "def h(x, /): pass\n"                                 # positional-only
+        "async def i(y): pass\n"
+        "def _private(a): pass\n"
+        "def outer(a: int) -> None:\n"
+        "    def inner(b): pass\n"                            # not walked: local to a function
+        "class C:\n"
+        "    def __init__(self, a): pass\n"                   # dunders are public
+        "    def m(self, b: int) -> None: pass\n"
+        "    @classmethod\n"
+        "    def k(cls, c): pass\n"
+        "    @staticmethod\n"
+        "    def s(x, self): pass\n"                          # only a first self or cls is exempt
+        "    def _p(self, d): pass\n"
+        "    class Inner:\n"
+        "        def n(self, e): pass\n"
+        "class _Hidden:\n"
+        "    def m(self, f): pass\n"
+    )
+    assert unannotated_parameters(ast.parse(source)) == [
+        "1 f(a, c, *args, **kw)", "3 h(x)", "4 i(y)", "9 __init__(a)", "12 k(c)", "14 s(x, self)", "17 n(e)"]
 
 
 def test_files_and_functions_stay_readable():

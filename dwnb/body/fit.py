@@ -20,12 +20,15 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from dwnb.body import Body, Pose, Shape
+from dwnb.body.anny_model import AnnyModel
+from dwnb.body.body import ShapeLike
 from dwnb.body.poses import JOINTS, named_pose
 from dwnb.core.camera import Camera
 from dwnb.body.estimate import COCO_FROM_MEDIAPIPE, PoseEstimate, estimate_pose
@@ -126,7 +129,8 @@ def _solve_translation(X: np.ndarray, uv: np.ndarray, K: np.ndarray, w: np.ndarr
     return t
 
 
-def fit_body(image_or_estimate, *, model=None, shape=None, settings: FitSettings | None = None,
+def fit_body(image_or_estimate: str | Path | np.ndarray | PoseEstimate, *, model: AnnyModel | None = None,
+             shape: ShapeLike = None, settings: FitSettings | None = None,
              image_size: tuple | None = None) -> BodyFit:
     """Fits the body to a photo (a path or an (H, W, 3) array) or to a PoseEstimate.
 
@@ -194,7 +198,8 @@ def _targets(estimate: PoseEstimate, model, settings: FitSettings, W: float, H: 
     return _Targets(names, kp_index, vis, weights, uv, world_c, K, float(sigma_px), hips)
 
 
-def _fit(image_or_estimate, model, shape, settings: FitSettings, image_size) -> BodyFit:
+def _fit(image_or_estimate: str | Path | np.ndarray | PoseEstimate, model: AnnyModel | None, shape: ShapeLike,
+         settings: FitSettings, image_size: tuple | None) -> BodyFit:
     import roma
     import torch
 

@@ -13,12 +13,15 @@ additive CCD keeps collision-free. Vocabulary, defaults and formulas: docs/cloth
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
-from typing import Callable, Optional
+from typing import Any, Callable, Optional, cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dwnb import _core
+from dwnb.core.arrays import MeshLike
 from dwnb.core.arrays import as_indices as _indices
 from dwnb.core.arrays import as_points as _points
 
@@ -39,6 +42,11 @@ __all__ = [
 ]
 
 _c = _core.cloth
+
+# #S by 2 vertex pairs to be sewn
+Seams = np.ndarray | Sequence[Sequence[int]]
+# what `obstacles` takes: one (V, F) pair or trimesh mesh, or a sequence of them (or None)
+Obstacles = MeshLike | Sequence[MeshLike] | None
 
 # The solver's failures (C++ cpp/cloth/solver_error.hpp). SolverError is a RuntimeError:
 # the solver cannot go on from its state (a step starting from an intersecting state).
@@ -146,15 +154,16 @@ class SimulationResult:
         return self.frames[-1]
 
 
-def _merge_obstacles(obstacles) -> tuple[np.ndarray, np.ndarray]:
+def _merge_obstacles(obstacles: Obstacles) -> tuple[np.ndarray, np.ndarray]:
     if obstacles is None:
         return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
-    if hasattr(obstacles, "vertices") and hasattr(obstacles, "faces"):
-        obstacles = [obstacles]
-    elif isinstance(obstacles, tuple) and len(obstacles) == 2 and np.asarray(obstacles[1]).ndim == 2:
-        obstacles = [obstacles]
+    one = (hasattr(obstacles, "vertices") and hasattr(obstacles, "faces")) or (
+        isinstance(obstacles, tuple) and len(obstacles) == 2 and np.asarray(obstacles[1]).ndim == 2)
+    # the tests above tell one mesh from a sequence of them (a (V, F) pair is both); each mesh is
+    # duck-typed below (``vertices`` and ``faces`` attributes, else a pair)
+    meshes: Sequence[Any] = [obstacles] if one else cast(Sequence[Any], obstacles)
     Vs, Fs, offset = [], [], 0
-    for i, ob in enumerate(obstacles):
+    for i, ob in enumerate(meshes):
         V, F = (ob.vertices, ob.faces) if hasattr(ob, "vertices") else ob
         V = _points(V, f"obstacles[{i}].vertices")
         F = _indices(F, f"obstacles[{i}].faces", 3)
@@ -168,7 +177,7 @@ def _merge_obstacles(obstacles) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate(Vs), np.concatenate(Fs)
 
 
-def rest_positions_from_uv(faces, uv) -> np.ndarray:
+def rest_positions_from_uv(faces: ArrayLike, uv: ArrayLike) -> np.ndarray:
     """(#F, 3, 2) rest corners from per-vertex flat coordinates uv (#V, 2), metres."""
     F = _indices(faces, "faces", 3)
     uv = _points(uv, "rest_uv", 2)
@@ -177,7 +186,7 @@ def rest_positions_from_uv(faces, uv) -> np.ndarray:
     return np.ascontiguousarray(uv[F])
 
 
-def rest_positions_from_vertices(vertices, faces) -> np.ndarray:
+def rest_positions_from_vertices(vertices: ArrayLike, faces: ArrayLike) -> np.ndarray:
     """(#F, 3, 2) rest corners that make the current 3D triangles their own rest shape."""
     V = _points(vertices, "vertices")
     F = _indices(faces, "faces", 3)
@@ -195,7 +204,8 @@ def rest_positions_from_vertices(vertices, faces) -> np.ndarray:
     return out
 
 
-def square_cloth(resolution: int, size: float = 1.0, height: float = 0.0, center=(0.0, 0.0)):
+def square_cloth(resolution: int, size: float = 1.0, height: float = 0.0,
+                 center: tuple[float, float] = (0.0, 0.0)) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A flat square cloth in the y = height plane: (vertices (n*n, 3), faces, rest_uv (n*n, 2)) with
     `resolution` = n vertices per side, alternating diagonals."""
     n = int(resolution)
@@ -216,8 +226,8 @@ def square_cloth(resolution: int, size: float = 1.0, height: float = 0.0, center
     return V, np.array(faces, dtype=np.int64), uv
 
 
-def first_intersection(vertices, faces, obstacles=None, self_intersections: bool = True,
-                       seams=None) -> tuple[int, int]:
+def first_intersection(vertices: ArrayLike, faces: ArrayLike, obstacles: Obstacles = None,
+                       self_intersections: bool = True, seams: Seams | None = None) -> tuple[int, int]:
     """(cloth face, other face) of one intersecting pair, or (-1, -1); other faces from
     #F on are obstacle faces (in the order of ``obstacles``, offsets added). seams:
     optional #S by 2 vertex pairs to be sewn; faces touching the two sides of a seam
@@ -234,7 +244,8 @@ def first_intersection(vertices, faces, obstacles=None, self_intersections: bool
     return int(a), int(b)
 
 
-def has_intersections(vertices, faces, obstacles=None, self_intersections: bool = True, seams=None) -> bool:
+def has_intersections(vertices: ArrayLike, faces: ArrayLike, obstacles: Obstacles = None,
+                      self_intersections: bool = True, seams: Seams | None = None) -> bool:
     """Exact test (CGAL predicates): does the cloth cross itself (faces sharing a vertex
     excepted) or an obstacle? ``seams`` as for first_intersection."""
     return first_intersection(vertices, faces, obstacles, self_intersections, seams)[1] >= 0
@@ -288,9 +299,10 @@ class ClothSolver:
     RuntimeError) and leaves the solver as it was before the step.
     """
 
-    def __init__(self, vertices, faces, rest_positions=None, *, rest_uv=None, velocities=None, fixed=None,
-                 springs=None, obstacles=None, material: ClothMaterial = ClothMaterial(),
-                 settings: SolverSettings = SolverSettings()):
+    def __init__(self, vertices: ArrayLike, faces: ArrayLike, rest_positions: ArrayLike | None = None, *,
+                 rest_uv: ArrayLike | None = None, velocities: ArrayLike | None = None, fixed: ArrayLike | None = None,
+                 springs: ArrayLike | None = None, obstacles: Obstacles = None,
+                 material: ClothMaterial = ClothMaterial(), settings: SolverSettings = SolverSettings()) -> None:
         V = _points(vertices, "vertices")
         F = _indices(faces, "faces", 3)
         if len(V) == 0 or len(F) == 0:
@@ -334,21 +346,22 @@ class ClothSolver:
     def masses(self) -> np.ndarray:
         return self._core.masses()
 
-    def set_state(self, positions, velocities=None) -> None:
+    def set_state(self, positions: ArrayLike, velocities: ArrayLike | None = None) -> None:
         self._core.set_state(_points(positions, "positions"), None if velocities is None else _points(velocities, "velocities"))
 
     def min_distance(self) -> float:
         """Smallest distance over contact pairs within thickness + dhat now (inf if none)."""
         return self._core.current_min_distance()
 
-    def collision_free_step(self, dx_cloth, dx_obstacles=None) -> float:
+    def collision_free_step(self, dx_cloth: ArrayLike, dx_obstacles: ArrayLike | None = None) -> float:
         """The largest alpha in [0, 1] (additive CCD, conservative) such that moving the cloth by alpha dx_cloth
         (#V, 3) and the obstacles by alpha dx_obstacles (#O, 3) keeps every pair farther than the thickness."""
         dx = _points(dx_cloth, "dx_cloth")
         do = None if dx_obstacles is None else _points(dx_obstacles, "dx_obstacles")
         return self._core.collision_free_step(dx, do)
 
-    def step(self, obstacle_vertices=None, fixed_positions=None, carry=None) -> StepFigures:
+    def step(self, obstacle_vertices: ArrayLike | None = None, fixed_positions: ArrayLike | None = None,
+             carry: ArrayLike | None = None) -> StepFigures:
         """One time step; obstacle_vertices (#O, 3) and fixed_positions (#fixed, 3) are where the kinematic
         vertices are at its end (None: where they are now). carry (#V, 3), optional: a motion of the
         cloth over the step that goes with the obstacles' (see ``skin_carry``); a kinematic stage that
@@ -359,7 +372,7 @@ class ClothSolver:
         cv = None if carry is None else _points(carry, "carry")
         return StepFigures._from_core(self._core.step(ov, fp, cv))
 
-    def simulate(self, num_steps: int, obstacle_frames=None, fixed_frames=None,
+    def simulate(self, num_steps: int, obstacle_frames: ArrayLike | None = None, fixed_frames: ArrayLike | None = None,
                  progress: Optional[Callable[[int, StepFigures], Optional[bool]]] = None) -> SimulationResult:
         """num_steps steps, the GIL released. obstacle_frames (#steps, #O, 3), fixed_frames (#steps, #fixed, 3).
         progress(step, figures) is called after every step; returning False cancels (result.cancelled)."""
@@ -383,17 +396,20 @@ class ClothSolver:
                                 cancelled=bool(cancelled), velocities=self.velocities)
 
 
-def simulate(vertices, faces, num_steps: int, *, rest_positions=None, rest_uv=None, velocities=None, fixed=None,
-             springs=None, obstacles=None, obstacle_frames=None, fixed_frames=None,
-             material: ClothMaterial = ClothMaterial(), settings: SolverSettings = SolverSettings(),
-             progress=None) -> SimulationResult:
+def simulate(vertices: ArrayLike, faces: ArrayLike, num_steps: int, *, rest_positions: ArrayLike | None = None,
+             rest_uv: ArrayLike | None = None, velocities: ArrayLike | None = None, fixed: ArrayLike | None = None,
+             springs: ArrayLike | None = None, obstacles: Obstacles = None, obstacle_frames: ArrayLike | None = None,
+             fixed_frames: ArrayLike | None = None, material: ClothMaterial = ClothMaterial(),
+             settings: SolverSettings = SolverSettings(),
+             progress: Callable[[int, StepFigures], bool | None] | None = None) -> SimulationResult:
     """Builds a ClothSolver and runs num_steps steps (see ClothSolver.simulate)."""
     solver = ClothSolver(vertices, faces, rest_positions, rest_uv=rest_uv, velocities=velocities, fixed=fixed,
                          springs=springs, obstacles=obstacles, material=material, settings=settings)
     return solver.simulate(num_steps, obstacle_frames, fixed_frames, progress)
 
 
-def skin_carry(cloth_vertices, obstacle_vertices, obstacle_faces, obstacle_target, near: float = 0.01,
+def skin_carry(cloth_vertices: ArrayLike, obstacle_vertices: ArrayLike, obstacle_faces: ArrayLike,
+               obstacle_target: ArrayLike, near: float = 0.01,
                far: float = 0.04) -> np.ndarray:
     """A motion of the cloth (#V, 3) that goes with an obstacle moving from
     ``obstacle_vertices`` to ``obstacle_target`` (same faces): each cloth vertex takes the

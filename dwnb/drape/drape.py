@@ -26,6 +26,7 @@ from __future__ import annotations
 import time
 from typing import Callable
 
+from dwnb.body import Body, Pose
 from dwnb.drape.config import DrapeCancelled, DrapeConfig, DrapeError
 from dwnb.drape.motion import move_body, settle
 from dwnb.drape.obstacle import BodyObstacle
@@ -43,7 +44,8 @@ from dwnb.units import CM
 __all__ = ["DrapeCancelled", "DrapeConfig", "DrapeReport", "DrapeResult", "DrapeError", "drape", "repose"]
 
 
-def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = DrapeConfig(),
+def drape(pattern_or_garment: Pattern | Garment | list[Pattern | Garment] | tuple[Pattern | Garment, ...],
+          body: Body | None = None, pose: str | Pose | None = "walking", config: DrapeConfig = DrapeConfig(),
           progress: Callable[[str, int, int], object] | None = None) -> DrapeResult:
     """Sew and drape one garment (a Pattern or a Garment) or several (a list, fitted
     bottom layer first) on ``body`` (default: dwnb's default body), moving it from
@@ -75,7 +77,7 @@ def drape(pattern_or_garment, body=None, pose="walking", config: DrapeConfig = D
     return run.result(design_body, max_stitch_gap=gap)
 
 
-def repose(result: DrapeResult, pose, config: DrapeConfig = DrapeConfig(),
+def repose(result: DrapeResult, pose: str | Pose, config: DrapeConfig = DrapeConfig(),
            progress: Callable[[str, int, int], object] | None = None) -> DrapeResult:
     """Continues a drape: moves ``result``'s body from its pose to ``pose`` (a name or
     a Pose) with the garment on it, by simulation (the body a kinematic obstacle, as in
@@ -97,13 +99,14 @@ def repose(result: DrapeResult, pose, config: DrapeConfig = DrapeConfig(),
     return run.result(result.design_body, max_stitch_gap=result.report.max_stitch_gap)
 
 
-def named_pose_of(pose):
+def named_pose_of(pose: str | Pose) -> Pose:
     from dwnb.body import named_pose
 
     return named_pose(pose) if isinstance(pose, str) else pose
 
 
-def _as_garments(item, max_edge) -> list[Garment]:
+def _as_garments(item: Pattern | Garment | list[Pattern | Garment] | tuple[Pattern | Garment, ...],
+                 max_edge: float) -> list[Garment]:
     items = list(item) if isinstance(item, (list, tuple)) else [item]
     if not items:
         raise ValueError("pattern_or_garment: nothing to drape")

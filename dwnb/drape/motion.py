@@ -16,6 +16,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from dwnb.body import Body, Pose, Shape
+from dwnb.body.smplx_model import SmplxShape
 from dwnb.core.cloth import StepFailed
 
 if TYPE_CHECKING:
@@ -32,7 +34,7 @@ def _solver_could_not_step(exc: BaseException) -> bool:
     return isinstance(exc, StepFailed)
 
 
-def move_body(run: DrapeRun, shape, target_pose) -> bool:
+def move_body(run: DrapeRun, shape: Shape | SmplxShape | None, target_pose: Pose | None) -> bool:
     """Moves the run's body (``run.obstacle``, with ``shape``) from its pose to
     ``target_pose`` over config.pose_seconds, stepping ``run.solver`` with it (no
     motion when they are the same pose). Returns False when, with
@@ -43,7 +45,8 @@ def move_body(run: DrapeRun, shape, target_pose) -> bool:
         start = run.obstacle.body
         moves = target_pose is not None and not np.allclose(target_pose.rotvecs, start.pose.rotvecs)
         n_pose = max(1, math.ceil(config.pose_seconds / config.settings.dt)) if moves else 0
-        path = _PosePath(shape, start.pose, target_pose)
+        # (the path is used only when it moves)
+        path = _PosePath(shape, start.pose, start.pose if target_pose is None else target_pose)
         for k in range(1, n_pose + 1):
             try:
                 _advance(run, path, (k - 1) / n_pose, k / n_pose, 0)
@@ -62,10 +65,10 @@ def move_body(run: DrapeRun, shape, target_pose) -> bool:
 class _PosePath:
     """The bodies between two poses of one shape (joint rotations slerped)."""
 
-    def __init__(self, shape, start_pose, target_pose):
+    def __init__(self, shape: Shape | SmplxShape | None, start_pose: Pose, target_pose: Pose) -> None:
         self.shape, self.start_pose, self.target_pose = shape, start_pose, target_pose
 
-    def at(self, t: float):
+    def at(self, t: float) -> Body:
         from dwnb.body import interpolate_poses, make_body
 
         return make_body(self.shape, interpolate_poses(self.start_pose, self.target_pose, t))

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from dwnb.body import Body
 from dwnb.core.proximity import ClosestPoints, ProximityScene
 
 __all__ = ["BodyObstacle"]
@@ -26,7 +27,7 @@ class BodyObstacle:
     scene     the ProximityScene, for the helpers that take one (placement, pre-pass)
     """
 
-    def __init__(self, body):
+    def __init__(self, body: Body) -> None:
         V, F = body.skin
         self.body = body
         self.vertices = V
@@ -41,7 +42,7 @@ class BodyObstacle:
         """(vertices, faces), as ``Body.skin``."""
         return self.vertices, self.faces
 
-    def move(self, body, cloth=None) -> np.ndarray | None:
+    def move(self, body: Body, cloth: np.ndarray | None = None) -> np.ndarray | None:
         """Moves the skin to ``body``'s (the same shape in another pose: the same faces) and
         refits the scene. With ``cloth`` (#C, 3 positions), returns the cloth's skin carry
         for that move: the motion that goes with the skin moving from where it was to
@@ -58,7 +59,8 @@ class BodyObstacle:
             return None
         return self._carry(np.asarray(cloth, dtype=np.float64), cp, before)
 
-    def _carry(self, x, cp: ClosestPoints, before, near: float = 0.01, far: float = 0.04) -> np.ndarray:
+    def _carry(self, x: np.ndarray, cp: ClosestPoints, before: np.ndarray, near: float = 0.01,
+               far: float = 0.04) -> np.ndarray:
         """``dwnb.core.cloth.skin_carry(x, before, faces, self.vertices, near, far)``, with
         ``cp`` the closest points of ``x`` on the skin at ``before`` and the scene already
         at ``self.vertices``: each cloth vertex takes the motion of its closest skin point,
@@ -72,10 +74,10 @@ class BodyObstacle:
         motion[after < 0.9 * cp.distances] = 0.0
         return motion
 
-    def signed_distance(self, points) -> np.ndarray:
+    def signed_distance(self, points: np.ndarray) -> np.ndarray:
         """(n,) signed distance (m) to the skin, negative inside (as ``Body.signed_distance``)."""
         return self.scene.signed_distance(points)
 
-    def closest_points(self, points) -> ClosestPoints:
+    def closest_points(self, points: np.ndarray) -> ClosestPoints:
         """The closest skin point to each of ``points`` (n, 3)."""
         return self.scene.closest_points(points)

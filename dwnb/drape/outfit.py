@@ -9,6 +9,7 @@ order in which they are sewn, each against the body and the layers under it.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -49,7 +50,8 @@ class Outfit:
     rest: np.ndarray
 
     @classmethod
-    def of(cls, garments, kinds, offsets=None, faces=None, rest=None) -> Outfit:
+    def of(cls, garments: Iterable[Garment], kinds: Iterable[str], offsets: Sequence[int] | None = None,
+           faces: np.ndarray | None = None, rest: np.ndarray | None = None) -> Outfit:
         """The outfit of ``garments`` (in that order); ``offsets``, ``faces`` and ``rest``
         are those of a drape's result where given, else concatenated here."""
         garments = list(garments)

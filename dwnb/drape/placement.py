@@ -27,7 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dwnb.body import Body
 from dwnb.core.proximity import ProximityScene
+from dwnb.pattern import Pattern
 from dwnb.pattern.kinds import LOWER, UPPER
 from dwnb.units import CM
 
@@ -57,25 +59,25 @@ class Landmarks:
     centre_x: float
 
 
-def design_frame(pattern) -> str:
+def design_frame(pattern: Pattern) -> str:
     """The source body frame a pattern's panels are placed in: its file's format, or the
     ``design_frame`` property a pattern converted from another format keeps."""
     frame = pattern.properties.get("design_frame", pattern.source_format)
     return frame if frame in SOURCE_FRAMES else "neuraltailor"
 
 
-def design_pose(pattern) -> str:
+def design_pose(pattern: Pattern) -> str:
     """The named pose the pattern's garment was designed around."""
     return SOURCE_FRAMES[design_frame(pattern)].pose
 
 
-def garment_kind(pattern, top_y_cm: float) -> str:
+def garment_kind(pattern: Pattern, top_y_cm: float) -> str:
     """'upper' when the garment's top is above its source body's mid-torso, else 'lower'."""
     frame = SOURCE_FRAMES[design_frame(pattern)]
     return UPPER if top_y_cm > (frame.shoulder_y + frame.waist_y) / 2 else LOWER
 
 
-def body_landmarks(body, scene: ProximityScene | None = None) -> Landmarks:
+def body_landmarks(body: Body, scene: ProximityScene | None = None) -> Landmarks:
     """Shoulder line and waist height of a (T- or A-posed) body, from its skin; ``scene``, a
     ProximityScene over ``body.skin`` (a BodyObstacle's), is used instead of building one."""
     V, F = body.skin
@@ -104,7 +106,7 @@ def body_landmarks(body, scene: ProximityScene | None = None) -> Landmarks:
     return Landmarks(shoulder_y, waist_y, centre_x)
 
 
-def vertical_alignment(pattern, kind: str, marks: Landmarks) -> tuple[float, float]:
+def vertical_alignment(pattern: Pattern, kind: str, marks: Landmarks) -> tuple[float, float]:
     """The body height (m) a garment of ``kind`` is attached at (shoulder line or waist)
     and the vertical shift (m) that brings its source frame's one there."""
     frame = SOURCE_FRAMES[design_frame(pattern)]
@@ -112,7 +114,7 @@ def vertical_alignment(pattern, kind: str, marks: Landmarks) -> tuple[float, flo
     return target, target - (frame.shoulder_y if kind == UPPER else frame.waist_y) * CM
 
 
-def placement_offset(pattern, vertices_m: np.ndarray, body,
+def placement_offset(pattern: Pattern, vertices_m: np.ndarray, body: Body,
                      scene: ProximityScene | None = None) -> tuple[np.ndarray, str]:
     """The translation (3,) in metres that puts a garment placed by its pattern
     (vertices in metres, in the source frame) on ``body``, and the garment kind

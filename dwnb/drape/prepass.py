@@ -80,9 +80,10 @@ def _project_distance(x: np.ndarray, pairs: np.ndarray, rest: np.ndarray, stiffn
     return x + delta / np.maximum(count, 1)[:, None]
 
 
-def push_out_of_body(garment_vertices, garment_faces, body_vertices, body_faces, clearance: float = 0.003,
+def push_out_of_body(garment_vertices: np.ndarray, garment_faces: np.ndarray, body_vertices: np.ndarray,
+                     body_faces: np.ndarray, clearance: float = 0.003,
                      stretch: float = 1.0, bending: float = 0.5, iterations: int = 300, constraint_passes: int = 4,
-                     tolerance: float = 2e-4, fixed=None, max_strain: float = 0.5,
+                     tolerance: float = 2e-4, fixed: np.ndarray | None = None, max_strain: float = 0.5,
                      scene: ProximityScene | None = None) -> tuple[np.ndarray, PrepassReport]:
     """Move the garment out of the (closed) body until every vertex is at least
     ``clearance`` metres outside it, keeping edge lengths and folds stiff.
@@ -230,8 +231,8 @@ class _Body:
         return p, sd
 
 
-def free_faces(x, faces, body_vertices, body_faces, clearance: float = 0.004, rounds: int = 60,
-               scene: ProximityScene | None = None):
+def free_faces(x: np.ndarray, faces: np.ndarray, body_vertices: np.ndarray, body_faces: np.ndarray,
+               clearance: float = 0.004, rounds: int = 60, scene: ProximityScene | None = None) -> np.ndarray:
     """After push_out_of_body: faces that still cross the body (a nose or a knuckle
     poking through between a coarse face's corners) have their corners pushed
     ``clearance`` further out along the way out of the body, and the pre-pass runs
@@ -256,7 +257,8 @@ def free_faces(x, faces, body_vertices, body_faces, clearance: float = 0.004, ro
     raise RuntimeError(f"free_faces: cloth faces still cross the body after {rounds} rounds")
 
 
-def separate_panels(x, faces, face_panel, gap: float = 0.008, rounds: int = 20):
+def separate_panels(x: np.ndarray, faces: np.ndarray, face_panel: np.ndarray, gap: float = 0.008,
+                    rounds: int = 20) -> np.ndarray:
     """Panels placed crossing each other (an open jacket's two fronts overlapping at
     the centre front) are moved apart: of each crossing pair found by the exact test,
     the panel further from the vertical axis through the garment moves ``gap`` further

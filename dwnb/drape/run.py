@@ -13,15 +13,18 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from contextlib import contextmanager
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from dwnb.core.cloth import ClothSolver, has_intersections
+from dwnb.body import Body
+from dwnb.core.cloth import ClothSolver, StepFigures, has_intersections
 from dwnb.drape.config import DrapeCancelled, DrapeConfig
 from dwnb.drape.obstacle import BodyObstacle
 from dwnb.drape.outfit import Outfit
+from dwnb.mesh.garment import Garment
 from dwnb.stages import DrapeReport, DrapeResult
 
 if TYPE_CHECKING:
@@ -67,7 +70,7 @@ class DrapeRun:
         self.pose_splits = 0
         self.frames: list[np.ndarray] = []
 
-    def record(self, figures, x: np.ndarray) -> None:
+    def record(self, figures: StepFigures, x: np.ndarray) -> None:
         """One solver step taken: its figures counted, and ``x`` (the outfit's positions
         after it) kept as a frame with ``config.keep_frames``."""
         self.steps += 1
@@ -89,7 +92,7 @@ class DrapeRun:
         yield
         self.seconds[stage] = self.seconds.get(stage, 0.0) + time.perf_counter() - t0
 
-    def result(self, design_body, max_stitch_gap: float) -> DrapeResult:
+    def result(self, design_body: Body, max_stitch_gap: float) -> DrapeResult:
         """The report phase: the exact intersection test and the on-body check on the
         final positions ``x`` with the body where it ended, and the DrapeResult."""
         o = self.outfit
@@ -108,13 +111,14 @@ class DrapeRun:
                            frames, o.rest, self.weld)
 
 
-def intersects(X, F, pairs, BV, BF) -> bool:
+def intersects(X: np.ndarray, F: np.ndarray, pairs: np.ndarray, BV: np.ndarray, BF: np.ndarray) -> bool:
     """The exact test on the sewn garment, against itself and the body: faces on the two
     sides of a seam count as adjacent (welded seams share their vertices outright)."""
     return has_intersections(X, F, [(BV, BF)], seams=pairs)
 
 
-def on_body(X, garments, offsets, obstacle: BodyObstacle, tolerance: float = 0.04) -> bool:
+def on_body(X: np.ndarray, garments: Sequence[Garment], offsets: Sequence[int], obstacle: BodyObstacle,
+            tolerance: float = 0.04) -> bool:
     """Whether every garment's top (its highest 2 cm: a lower garment's waist line, an
     upper one's shoulders) is within ``tolerance`` of the skin, in the median."""
     for g, o in zip(garments, offsets):

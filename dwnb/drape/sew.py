@@ -224,15 +224,15 @@ def _max_stretch(x, F, rest) -> float:
 class Welded:
     """The sewn garment as the solver sees it: each group of welded vertices one vertex."""
 
-    def __init__(self, X, F, weld):
+    def __init__(self, X: np.ndarray, F: np.ndarray, weld: np.ndarray) -> None:
         self.keep, self.index = np.unique(weld, return_inverse=True)
         self.vertices = np.asarray(X)[self.keep]
         self.faces = self.index[np.asarray(F)]
 
-    def expand(self, x):
+    def expand(self, x: np.ndarray) -> np.ndarray:
         return np.asarray(x)[self.index]
 
-    def springs(self, pairs) -> np.ndarray:
+    def springs(self, pairs: np.ndarray) -> np.ndarray:
         """The stitch pairs that were not welded, in the welded mesh's vertex ids."""
         p = self.index[np.asarray(pairs, dtype=np.int64).reshape(-1, 2)]
         return p[p[:, 0] != p[:, 1]]

@@ -9,19 +9,21 @@ from __future__ import annotations
 
 import numpy as np
 
+from dwnb.body import Body
 from dwnb.drape.placement import body_landmarks, garment_kind, vertical_alignment
+from dwnb.pattern import Panel, Pattern
 from dwnb.units import CM
 
 __all__ = ["fit_waistbands", "is_waistband", "torso_girth"]
 
 
-def is_waistband(panel) -> bool:
+def is_waistband(panel: Panel) -> bool:
     """A band that closes around the waist: NeuralTailor names them ``wb_*``."""
     name = panel.name.lower()
     return name.startswith("wb_") or "waistband" in name
 
 
-def torso_girth(body, y0: float, y1: float, step: float = 0.005) -> float:
+def torso_girth(body: Body, y0: float, y1: float, step: float = 0.005) -> float:
     """The largest convex-hull perimeter (m) of the body's torso cross-sections between
     heights y0 and y1 (m): the length a band there must at least have to go around."""
     from scipy.spatial import ConvexHull
@@ -37,7 +39,7 @@ def torso_girth(body, y0: float, y1: float, step: float = 0.005) -> float:
     return best
 
 
-def fit_waistbands(pattern, body, ease: float = 0.04):
+def fit_waistbands(pattern: Pattern, body: Body, ease: float = 0.04) -> tuple[Pattern, float]:
     """A copy of ``pattern`` whose waistbands (``is_waistband``) are lengthened, where
     they would be too short to close around ``body`` at the height they are placed at,
     to that girth plus ``ease``; and the factor they were lengthened by (1.0: the pattern
