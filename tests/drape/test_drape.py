@@ -100,8 +100,10 @@ def _check_drape(result, pose: str) -> None:
 # the GarmentCode shirt from its A-pose, the NeuralTailor skirt and trousers from their T-pose.
 # The shirt is cut for GarmentCode's smaller mean body: sewn at its own size on the default
 # anny body its sleeves sit at 1.056 strain (the limit is 1.0608), and the arms cannot move
-# without stretching them further; one size (8%) up it has room (see docs/drape.md, "Sizing").
-WALKING = [("garmentcode/shirt_mean_specification.json", 8.0, 1.08),
+# without stretching them further; 4% up it has room (see docs/drape.md, "Sizing"). A uniform
+# scale also moves the panels' placement outwards: at 8% up (the size this test used until
+# 2026-12) the sleeves now land where sewing pulls them onto the arms (the gap stays 93 mm).
+WALKING = [("garmentcode/shirt_mean_specification.json", 8.0, 1.04),
            ("neuraltailor/skirts/skirt_2_panels.json", 8.0, 1.0),
            ("neuraltailor/pants/pants_straight_sides.json", 8.0, 1.0)]
 

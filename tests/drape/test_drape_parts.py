@@ -209,7 +209,11 @@ def test_only_the_solver_giving_up_splits_a_pose_step():
     from dwnb.drape import DrapeCancelled, DrapeError
     from dwnb.drape.motion import _solver_could_not_step
 
-    assert _solver_could_not_step(RuntimeError("Newton did not converge"))
+    from dwnb.core.cloth import SolverError, StepFailed
+
+    assert _solver_could_not_step(StepFailed("cloth step: Newton did not converge in 500 iterations"))
+    assert not _solver_could_not_step(SolverError("cloth step: the start state intersects"))  # not a step
+    assert not _solver_could_not_step(RuntimeError("some other failure"))
     assert not _solver_could_not_step(DrapeError("sewing: ..."))
     assert not _solver_could_not_step(DrapeCancelled("cancelled during pose"))
     assert not _solver_could_not_step(ValueError("vertices: not finite"))
