@@ -269,13 +269,20 @@ void define_types(nb::module_ &m) {
       .def_rw("check_intersections", &SolverSettings::check_intersections)
       .def_rw("linear_solver", &SolverSettings::linear_solver)
       .def_rw("reuse_symbolic", &SolverSettings::reuse_symbolic)
-      .def_rw("exact_hessian_first", &SolverSettings::exact_hessian_first);
+      .def_rw("exact_hessian_first", &SolverSettings::exact_hessian_first)
+      .def_rw("kinematic_in_newton", &SolverSettings::kinematic_in_newton)
+      .def_rw("max_al_updates", &SolverSettings::max_al_updates)
+      .def_rw("al_reach", &SolverSettings::al_reach)
+      .def_rw("al_stiffness", &SolverSettings::al_stiffness);
   nb::class_<StepStats>(m, "StepStats")
       .def_ro("newton_iterations", &StepStats::newton_iterations)
       .def_ro("ccd_limited_steps", &StepStats::ccd_limited_steps)
       .def_ro("line_search_halvings", &StepStats::line_search_halvings)
       .def_ro("kinematic_stages", &StepStats::kinematic_stages)
       .def_ro("carried_stages", &StepStats::carried_stages)
+      .def_ro("al_updates", &StepStats::al_updates)
+      .def_ro("al_vertices", &StepStats::al_vertices)
+      .def_ro("staged_fallbacks", &StepStats::staged_fallbacks)
       .def_ro("symbolic_analyses", &StepStats::symbolic_analyses)
       .def_ro("projected_iterations", &StepStats::projected_iterations)
       .def_ro("decrement_stops", &StepStats::decrement_stops)
@@ -431,6 +438,41 @@ void define_testing(nb::module_ &m) {
         nb::arg("solver"), nb::arg("x"), nb::arg("order") = 2, nb::arg("project") = false,
         "the frozen step's potential at cloth positions x (#V, 3): (energy, gradient (#dofs,), rows, cols, values), "
         "the Hessian's triplets (duplicates sum)");
+  m.def("kinematic_potential",
+        [](ClothSolver &s, Rows3 x, Rows3 y, nb::ndarray<const std::int64_t, nb::ndim<1>, nb::c_contig> obstacles,
+           Rows3 targets, Rows3 lambdas, double stiffness, int order) {
+          if (x.shape(0) != s.num_vertices()) throw std::invalid_argument("x: expected #V rows");
+          if (y.shape(0) != s.num_obstacle_vertices()) throw std::invalid_argument("y: expected #O rows");
+          const std::size_t k = obstacles.shape(0);
+          if (targets.shape(0) != k || lambdas.shape(0) != k)
+            throw std::invalid_argument("targets, lambdas: expected one row per obstacle vertex listed");
+          std::vector<std::int32_t> ids(k);
+          for (std::size_t i = 0; i < k; ++i) ids[i] = static_cast<std::int32_t>(obstacles(i));
+          VecX g;
+          std::vector<Triplet> t;
+          double e;
+          {
+            nb::gil_scoped_release release;
+            e = ClothSolverTesting::kinematic_potential(s, x.data(), y.data(), ids, targets.data(), lambdas.data(),
+                                                        stiffness, to_order(order), &g, &t);
+          }
+          std::vector<std::int64_t> r, c;
+          std::vector<double> v;
+          for (const auto &q : t) {
+            r.push_back(q.row());
+            c.push_back(q.col());
+            v.push_back(q.value());
+          }
+          const std::size_t nt = v.size();
+          std::vector<double> gv(g.data(), g.data() + g.size());
+          const std::size_t ng = gv.size();
+          return nb::make_tuple(e, to_numpy(std::move(gv), {ng}), to_numpy(std::move(r), {nt}),
+                                to_numpy(std::move(c), {nt}), to_numpy(std::move(v), {nt}));
+        },
+        nb::arg("solver"), nb::arg("x"), nb::arg("y"), nb::arg("obstacles"), nb::arg("targets"), nb::arg("lambdas"),
+        nb::arg("stiffness"), nb::arg("order") = 2,
+        "the frozen step's potential with the kinematic motion's augmented-Lagrangian term on the listed obstacle "
+        "vertices (unknowns after the cloth's DOFs), at cloth x and obstacle y: (energy, gradient, rows, cols, values)");
   m.def("time_contact_iteration",
         [](ClothSolver &s, Rows3 dx_cloth) {
           if (dx_cloth.shape(0) != s.num_vertices()) throw std::invalid_argument("dx_cloth: expected #V rows");

@@ -66,6 +66,15 @@ struct SolverSettings {
   LinearSolverKind linear_solver = LinearSolverKind::Auto;  // Auto: CHOLMOD supernodal if built with it and the BLAS is optimised, else SimplicialLDLT
   bool reuse_symbolic = true;       // keep the Cholesky's symbolic analysis while the pattern is unchanged
   bool exact_hessian_first = false; // try the unprojected Hessian first (PSD projection only when not PD): off, the cloth Hessian is rarely PD in contact
+  // Kinematic motion inside Newton (IPC's treatment of scripted vertices,
+  // kinematic_motion.cpp): kinematic vertices near the cloth become unknowns pulled to
+  // their targets by an augmented-Lagrangian term, the barrier and CCD acting between
+  // them and the cloth; far ones move straight to their targets after a CCD check.
+  // Off, or where the augmented Lagrangian stalls, the motion is staged as before.
+  bool kinematic_in_newton = true;
+  int max_al_updates = 12;           // multiplier updates before the staged fallback takes over
+  double al_reach = 0.999;           // a step's kinematic motion is done at this fraction (IPC's 99.9%)
+  double al_stiffness = 1e5;         // initial penalty, times the average cloth vertex mass; doubled on slow progress
 };
 
 // The problem, flat row-major arrays.
@@ -87,6 +96,9 @@ struct StepStats {
   int line_search_halvings = 0;
   int kinematic_stages = 0;
   int carried_stages = 0;  // kinematic stages that carried the cloth in contact along
+  int al_updates = 0;      // augmented-Lagrangian multiplier updates of the kinematic motion (0: none needed)
+  int al_vertices = 0;     // kinematic vertices that were unknowns of the Newton solve
+  int staged_fallbacks = 0;  // steps whose kinematic motion fell back to CCD-limited stages
   int symbolic_analyses = 0;     // sparsity-pattern analyses of the Newton matrix (the rest only refactorise)
   int projected_iterations = 0;  // Newton iterations that used the per-element PSD projection
   int decrement_stops = 0;    // Newton solves ended by the scene-scaled test (the rest: |p|_inf / dt, stall, or round-off)
@@ -194,6 +206,10 @@ class ClothSolver {
   void compute_kappa(StepStats *stats);
   std::vector<double> carried_motion(const std::vector<double> &D, StepStats *stats);
   StepStats step_once(const double *obstacle_t1, const double *fixed_t1, const double *carry);
+  // The kinematic motion to `target` inside Newton (kinematic_motion.cpp); false when it
+  // could not finish (the state is then CCD-safe, part of the way, for the staged motion).
+  bool kinematic_newton(StepStats &stats, const std::vector<double> &target);
+  void staged_motion(StepStats &stats, const std::vector<double> &target, const double *carry);
   void build_friction(StepStats *stats);
   void newton(StepStats &stats);
   double max_strain() const;
@@ -231,6 +247,16 @@ class ClothSolver {
   std::unique_ptr<NewtonLinearSolver> linear_solver_;
   Eigen::SparseMatrix<double> constant_hessian_;  // bending + springs, lower triangle, free DOFs
   void build_constant_hessian();
+  const Eigen::SparseMatrix<double> &constant_hessian();  // at the current ndof_ (padded for al_)
+  Eigen::SparseMatrix<double> padded_constant_hessian_;
+  // The augmented-Lagrangian unknowns of kinematic_newton(): combined vertex ids, their
+  // targets and multipliers (3 each), the penalty and the weight (a mass, kg) of each.
+  struct KinematicUnknowns {
+    std::vector<std::int32_t> vertices;
+    std::vector<double> target, lambda;
+    double stiffness = 0, weight = 0;
+  } al_;
+  std::size_t ndof_cloth_ = 0;  // the free cloth DOFs; ndof_ is larger while al_ has vertices
 };
 
 }  // namespace dwnb::cloth

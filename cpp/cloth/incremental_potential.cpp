@@ -90,16 +90,17 @@ void ClothSolver::evaluate(const std::vector<double> &X, const EvalRequest &requ
     return a;
   });
   const std::size_t nf = faces_.size() / 3, nh = hinges_.size(), nc = contacts.size(), nfr = friction_.size();
-  const std::size_t ns = springs_.size() / 2;
+  const std::size_t ns = springs_.size() / 2, nal = al_.vertices.size();
   // One flat index space over every element kind, so TBB balances them together.
-  const std::size_t total = n_ + nf + nh + ns + nc + nfr;
+  const std::size_t total = n_ + nf + nh + ns + nc + nfr + nal;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, total, 256), [&](const tbb::blocked_range<std::size_t> &r) {
     Accumulator &acc = accs.local();
     for (std::size_t k = r.begin(); k < r.end(); ++k) {
       std::size_t i = k;
       if (i < n_) {  // inertia + gravity of a free vertex
         const std::int32_t d = dof_[i];
-        if (d < 0) continue;
+        // (a scripted vertex that is an unknown of the kinematic motion has neither: its AL term pulls it)
+        if (d < 0 || static_cast<std::size_t>(d) >= ndof_cloth_) continue;
         const Vec3 x = row(X, static_cast<std::int32_t>(i)), xh(xhat_[3 * i], xhat_[3 * i + 1], xhat_[3 * i + 2]);
         Vec3 gi, gg;
         acc.energy += inertia_energy(x, xh, mass_[i], g ? &gi : nullptr) +
@@ -155,6 +156,20 @@ void ClothSolver::evaluate(const std::vector<double> &X, const EvalRequest &requ
         continue;
       }
       i -= nc;
+      if (i >= nfr) {  // augmented Lagrangian pulling a kinematic unknown to its target
+        i -= nfr;
+        const std::int32_t v = al_.vertices[i];
+        const std::int32_t d = dof_[v];
+        if (d < 0) continue;
+        const double w = al_.weight, k = al_.stiffness, sw = std::sqrt(w);
+        for (int j = 0; j < 3; ++j) {
+          const double r = X[3 * v + j] - al_.target[3 * i + j], l = al_.lambda[3 * i + j];
+          acc.energy += 0.5 * k * w * r * r - sw * l * r;
+          if (g) acc.gradient[d + j] += k * w * r - sw * l;
+          if (h) acc.triplets.emplace_back(d + j, d + j, k * w);
+        }
+        continue;
+      }
       {  // lagged friction
         const FrictionStencil &s = friction_[i];
         std::array<Vec3, 4> dx;
@@ -201,20 +216,42 @@ void ClothSolver::build_constant_hessian() {
   Accumulator acc;
   acc.gradient = VecX::Zero(static_cast<Eigen::Index>(ndof_));
   const double dt2 = settings_.dt * settings_.dt;
+  // over the cloth's own DOFs (scripted vertices that are unknowns of the kinematic
+  // motion for the moment are left out: their rows are not in this matrix)
+  std::vector<std::int32_t> dof = dof_;
+  for (auto &d : dof)
+    if (d >= static_cast<std::int32_t>(ndof_)) d = -1;
   for (const Hinge &hg : hinges_) {
-    if (!has_dof<4>(hg.v, dof_) || material_.bending_stiffness == 0) continue;
+    if (!has_dof<4>(hg.v, dof) || material_.bending_stiffness == 0) continue;
     const auto e = bending_energy({row(X_, hg.v[0]), row(X_, hg.v[1]), row(X_, hg.v[2]), row(X_, hg.v[3])}, hg,
                                   material_.bending_stiffness, Order::Hessian);
-    scatter<4>(acc, hg.v, e, dt2, dof_, true, true, true);
+    scatter<4>(acc, hg.v, e, dt2, dof, true, true, true);
   }
   for (std::size_t i = 0; i < springs_.size() / 2; ++i) {
     const std::array<std::int32_t, 2> v{springs_[2 * i], springs_[2 * i + 1]};
-    if (!has_dof<2>(v, dof_)) continue;
+    if (!has_dof<2>(v, dof)) continue;
     scatter<2>(acc, v, spring_energy(row(X_, v[0]), row(X_, v[1]), settings_.spring_stiffness, Order::Hessian), dt2,
-               dof_, true, true, true);
+               dof, true, true, true);
   }
   constant_hessian_.resize(static_cast<Eigen::Index>(ndof_), static_cast<Eigen::Index>(ndof_));
   constant_hessian_.setFromTriplets(acc.triplets.begin(), acc.triplets.end());
+}
+
+const Eigen::SparseMatrix<double> &ClothSolver::constant_hessian() {
+  // Built over the cloth's DOFs; the kinematic unknowns (numbered after them) have no
+  // bending or springs, so the matrix is only padded with empty rows and columns.
+  if (constant_hessian_.rows() != static_cast<Eigen::Index>(ndof_cloth_)) {
+    const std::size_t keep = ndof_;
+    ndof_ = ndof_cloth_;
+    build_constant_hessian();
+    ndof_ = keep;
+  }
+  if (ndof_ == ndof_cloth_) return constant_hessian_;
+  if (padded_constant_hessian_.rows() != static_cast<Eigen::Index>(ndof_)) {
+    padded_constant_hessian_ = constant_hessian_;
+    padded_constant_hessian_.conservativeResize(static_cast<Eigen::Index>(ndof_), static_cast<Eigen::Index>(ndof_));
+  }
+  return padded_constant_hessian_;
 }
 
 double ClothSolver::min_contact_distance(StepStats *stats) {

@@ -75,7 +75,7 @@ void ClothSolver::build_friction(StepStats *stats) {
 
 void ClothSolver::newton(StepStats &st) {
   if (!linear_solver_) linear_solver_ = std::make_unique<NewtonLinearSolver>(settings_.linear_solver, settings_.reuse_symbolic);
-  if (constant_hessian_.rows() != static_cast<Eigen::Index>(ndof_)) build_constant_hessian();
+  const Eigen::SparseMatrix<double> &C = constant_hessian();
   const int analyses0 = linear_solver_->analyses();
   Eigen::SparseMatrix<double> H(static_cast<Eigen::Index>(ndof_), static_cast<Eigen::Index>(ndof_));
   // The Newton evaluations: gradient and Hessian (without the constant part, added
@@ -128,7 +128,7 @@ void ClothSolver::newton(StepStats &st) {
     if (!std::isfinite(E)) throw StepFailed("cloth step: the incremental potential is not finite at an iterate");
     double ts = now_s();
     H.setFromTriplets(ev.hessian.begin(), ev.hessian.end());
-    H += constant_hessian_;
+    H += C;
     VecX p;
     bool ok = linear_solver_->solve(H, -g, p) && g.dot(p) < 0;
     if (!ok && exact) {
@@ -139,7 +139,7 @@ void ClothSolver::newton(StepStats &st) {
       E = ev.energy;
       ts = now_s();
       H.setFromTriplets(ev.hessian.begin(), ev.hessian.end());
-      H += constant_hessian_;
+      H += C;
       ok = linear_solver_->solve(H, -g, p);
     } else if (!exact) {
       ++st.projected_iterations;
@@ -182,7 +182,7 @@ void ClothSolver::newton(StepStats &st) {
       break;
     }
     std::fill(P.begin(), P.end(), 0.0);
-    for (std::size_t i = 0; i < n_; ++i)
+    for (std::size_t i = 0; i < n_ + m_; ++i)  // cloth, and the kinematic unknowns of kinematic_newton()
       if (dof_[i] >= 0)
         for (int k = 0; k < 3; ++k) P[3 * i + k] = p[dof_[i] + k];
     // One sweep: the CCD bound and every stencil the line search can meet.
@@ -285,6 +285,35 @@ StepStats ClothSolver::step_once(const double *obstacle_t1, const double *fixed_
   for (std::size_t i = 0; i < 3 * n_; ++i) xhat_[i] = X_[i] + settings_.dt * V_[i];
   compute_kappa(&st);
   build_friction(&st);
+  // The kinematic vertices' motion: inside Newton (kinematic_motion.cpp), or in
+  // CCD-limited stages where that is off or could not finish (from where it got).
+  bool moves = false;
+  for (std::size_t i = 0; i < X_.size() && !moves; ++i) moves = dof_[i / 3] < 0 && target[i] != X_[i];
+  if (!moves) {
+    ++st.kinematic_stages;
+    newton(st);
+  } else if (!settings_.kinematic_in_newton || !kinematic_newton(st, target)) {
+    if (settings_.kinematic_in_newton) ++st.staged_fallbacks;
+    staged_motion(st, target, carry);
+  }
+  for (std::size_t i = 0; i < 3 * n_; ++i) V_[i] = (X_[i] - Xt_[i]) / settings_.dt;
+  {
+    EvalRequest request;
+    request.stats = &st;
+    EvalResult end;
+    evaluate(X_, request, end);
+    st.energy = end.energy;
+    st.min_distance = end.min_distance;
+    st.num_contacts = end.num_contacts;
+  }
+  st.max_strain = max_strain();
+  for (std::size_t i = 0; i < n_; ++i) st.max_speed = std::max(st.max_speed, row(V_, static_cast<std::int32_t>(i)).norm());
+  st.kappa = kappa_;
+  st.time_total = now_s() - t_begin;
+  return st;
+}
+
+void ClothSolver::staged_motion(StepStats &st, const std::vector<double> &target, const double *carry) {
   // Kinematic stages: move the scripted vertices as far as CCD allows, let Newton
   // push the cloth out of the way, and repeat until they reach their targets.
   std::vector<double> D(X_.size(), 0.0);
@@ -372,21 +401,6 @@ StepStats ClothSolver::step_once(const double *obstacle_t1, const double *fixed_
     newton(st);
     if (alpha >= 1) break;
   }
-  for (std::size_t i = 0; i < 3 * n_; ++i) V_[i] = (X_[i] - Xt_[i]) / settings_.dt;
-  {
-    EvalRequest request;
-    request.stats = &st;
-    EvalResult end;
-    evaluate(X_, request, end);
-    st.energy = end.energy;
-    st.min_distance = end.min_distance;
-    st.num_contacts = end.num_contacts;
-  }
-  st.max_strain = max_strain();
-  for (std::size_t i = 0; i < n_; ++i) st.max_speed = std::max(st.max_speed, row(V_, static_cast<std::int32_t>(i)).norm());
-  st.kappa = kappa_;
-  st.time_total = now_s() - t_begin;
-  return st;
 }
 
 std::vector<double> ClothSolver::carried_motion(const std::vector<double> &D, StepStats *stats) {

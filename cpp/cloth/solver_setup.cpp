@@ -127,6 +127,7 @@ void ClothSolver::validate_and_setup(const ClothDescription &p) {
       ndof_ += 3;
     }
   }
+  ndof_cloth_ = ndof_;
   springs_ = p.springs;
   seam_rep_.resize(n_ + p.obstacle_vertices.size() / 3);
   for (std::size_t i = 0; i < seam_rep_.size(); ++i) seam_rep_[i] = static_cast<std::int32_t>(i);

@@ -29,6 +29,47 @@ double ClothSolverTesting::incremental_potential(ClothSolver &s, const double *x
   return out.energy;
 }
 
+double ClothSolverTesting::kinematic_potential(ClothSolver &s, const double *x, const double *y,
+                                               const std::vector<std::int32_t> &obstacles, const double *targets,
+                                               const double *lambdas, double stiffness, Order order,
+                                               VecX *gradient, std::vector<Triplet> *hessian) {
+  std::vector<double> X(s.X_.size());
+  std::copy(x, x + 3 * s.n_, X.begin());
+  std::copy(y, y + 3 * s.m_, X.begin() + 3 * s.n_);
+  const std::size_t k = obstacles.size();
+  s.al_.vertices.clear();
+  for (auto o : obstacles) {
+    if (o < 0 || static_cast<std::size_t>(o) >= s.m_) throw std::invalid_argument("obstacles: index out of range");
+    s.al_.vertices.push_back(static_cast<std::int32_t>(s.n_) + o);
+  }
+  s.al_.target.assign(targets, targets + 3 * k);
+  s.al_.lambda.assign(lambdas, lambdas + 3 * k);
+  s.al_.stiffness = stiffness;
+  s.al_.weight = s.average_mass_;
+  for (auto v : s.al_.vertices) {
+    s.dof_[v] = static_cast<std::int32_t>(s.ndof_);
+    s.ndof_ += 3;
+  }
+  ClothSolver::EvalRequest request;
+  request.order = order;
+  request.lower_only = false;
+  ClothSolver::EvalResult out;
+  try {
+    s.evaluate(X, request, out);
+  } catch (...) {
+    for (auto v : s.al_.vertices) s.dof_[v] = -1;
+    s.ndof_ = s.ndof_cloth_;
+    s.al_.vertices.clear();
+    throw;
+  }
+  for (auto v : s.al_.vertices) s.dof_[v] = -1;
+  s.ndof_ = s.ndof_cloth_;
+  s.al_.vertices.clear();
+  if (gradient) *gradient = std::move(out.gradient);
+  if (hessian) *hessian = std::move(out.hessian);
+  return out.energy;
+}
+
 int ClothSolverTesting::num_friction_stencils(const ClothSolver &s) { return static_cast<int>(s.friction_.size()); }
 
 }  // namespace dwnb::cloth

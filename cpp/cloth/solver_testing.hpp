@@ -18,6 +18,14 @@ struct ClothSolverTesting {
   // included) are over the free DOFs; either may be null.
   static double incremental_potential(ClothSolver &solver, const double *x, Order order, bool project, VecX *gradient,
                                       std::vector<Triplet> *hessian);
+  // The frozen step's potential with the augmented-Lagrangian term of kinematic_newton()
+  // on obstacle vertices `obstacles` (indices into the obstacle vertices; targets and
+  // multipliers #K by 3), at obstacle positions y (#O by 3) and cloth positions x. The
+  // listed obstacle vertices are unknowns (numbered after the cloth's DOFs) for this call.
+  static double kinematic_potential(ClothSolver &solver, const double *x, const double *y,
+                                    const std::vector<std::int32_t> &obstacles, const double *targets,
+                                    const double *lambdas, double stiffness, Order order, VecX *gradient,
+                                    std::vector<Triplet> *hessian);
   // Lagged friction stencils of the frozen step.
   static int num_friction_stencils(const ClothSolver &solver);
 

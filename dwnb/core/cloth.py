@@ -110,6 +110,12 @@ class SolverSettings:
     linear_solver: str = "auto"
     reuse_symbolic: bool = True           # keep the symbolic analysis while the sparsity pattern is unchanged
     exact_hessian_first: bool = False     # try the exact Hessian first (projection only when not PD); rarely PD for cloth in contact
+    # Kinematic vertices near the cloth as unknowns of the Newton solve, pulled to their targets by an
+    # augmented Lagrangian (IPC; docs/cloth.md, "Moving obstacles"); off: CCD-limited stages only
+    kinematic_in_newton: bool = True
+    max_al_updates: int = 12              # multiplier updates before the staged motion takes over
+    al_reach: float = 0.999               # the motion is done when every unknown has made this fraction of it
+    al_stiffness: float = 1e5             # initial penalty (times the average vertex mass), doubled on slow progress
 
 
 @dataclass(frozen=True)
@@ -121,6 +127,9 @@ class StepFigures:
     line_search_halvings: int
     kinematic_stages: int
     carried_stages: int        # of those, stages that carried the cloth in contact along with the obstacle
+    al_updates: int            # multiplier updates of the kinematic motion solved inside Newton
+    al_vertices: int           # kinematic vertices that were unknowns of the Newton solve
+    staged_fallbacks: int      # 1 when the motion fell back to CCD-limited stages
     symbolic_analyses: int
     projected_iterations: int
     decrement_stops: int       # Newton solves of this step ended by the decrement test

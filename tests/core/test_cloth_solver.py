@@ -114,17 +114,24 @@ def test_moving_obstacle_lifts_the_cloth_without_crossing():
     assert not has_intersections(solver.positions, F, (solver.obstacle_positions, Q))
 
 
-def test_cloth_resting_on_a_moving_obstacle_is_carried_along():
+@pytest.mark.parametrize("in_newton", [True, False], ids=["in_newton", "staged"])
+def test_cloth_resting_on_a_moving_obstacle_is_carried_along(in_newton):
     # the cloth falls onto the plane and rests there at about the thickness; a fast lift
-    # would let CCD move the plane almost nowhere, the carried stage moves cloth and plane
+    # would let CCD move the plane almost nowhere: inside Newton the plane's vertices are
+    # unknowns that push the cloth up; staged, the carried stage moves cloth and plane
     V, F, uv = square_cloth(6, 0.2, height=0.002)
     P, Q, _ = square_cloth(3, 0.4)
-    solver = ClothSolver(V, F, rest_uv=uv, obstacles=(P, Q), settings=SolverSettings(dt=0.02))
+    solver = ClothSolver(V, F, rest_uv=uv, obstacles=(P, Q),
+                         settings=SolverSettings(dt=0.02, kinematic_in_newton=in_newton))
     for _ in range(6):
         solver.step()
     assert solver.min_distance() < THICKNESS + 1e-3       # resting on it
     st = solver.step(obstacle_vertices=P + [0, 0.03, 0])  # 3 cm in one 20 ms step
-    assert st.carried_stages >= 1
+    if in_newton:
+        assert st.al_vertices > 0 and st.staged_fallbacks == 0
+    else:
+        assert st.carried_stages >= 1 and st.al_vertices == 0
+    assert np.array_equal(solver.obstacle_positions, P + [0, 0.03, 0])
     assert st.min_distance > THICKNESS
     assert solver.positions[:, 1].min() > 0.03 + THICKNESS
     assert not has_intersections(solver.positions, F, (solver.obstacle_positions, Q))
