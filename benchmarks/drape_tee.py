@@ -1,7 +1,9 @@
 """Drape benchmark (issue 6): the NeuralTailor T-shirt on the default body, placed,
 pre-passed, sewn and moved from the T-pose to walking.
 
-    python benchmarks/drape_tee.py [--max-edge 1.8] [--pose walking] [--size 1.16]
+    python benchmarks/drape_tee.py [--max-edge 1.8] [--pose walking] [--size 1.16] [--staged]
+
+Run it with and without --staged for the previous solver's kinematic motion side by side.
 
 Prints wall time, frames, Newton iterations per frame, the solver's time per phase
 (assembly, linear solve, broad phase, CCD), minimum distance and intersections (the
@@ -10,6 +12,7 @@ drape's exact test, and ipctk's when installed).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -27,6 +30,8 @@ def main(argv=None) -> int:
     ap.add_argument("--size", type=float, default=1.16)
     ap.add_argument("--pose", default="walking")
     ap.add_argument("--settle-steps", type=int, default=10)
+    ap.add_argument("--staged", action="store_true",
+                    help="the previous solver's kinematic motion (CCD-limited stages) instead of inside Newton")
     args = ap.parse_args(argv)
 
     import dwnb
@@ -39,7 +44,8 @@ def main(argv=None) -> int:
     garment = dwnb.mesh_pattern(pattern, max_edge=args.max_edge)
     phases = {"assembly": 0.0, "solve": 0.0, "broad phase": 0.0, "ccd": 0.0, "total": 0.0}
     iterations = []
-    counts = {"kinematic stages": 0, "carried stages": 0, "symbolic analyses": 0, "projected iterations": 0}
+    counts = {"kinematic stages": 0, "carried stages": 0, "AL updates": 0, "staged fallbacks": 0,
+              "symbolic analyses": 0, "projected iterations": 0}
     original = cloth.ClothSolver.step
 
     def timed_step(self, *a, **k):
@@ -52,6 +58,8 @@ def main(argv=None) -> int:
         iterations.append(f.newton_iterations)
         counts["kinematic stages"] += f.kinematic_stages
         counts["carried stages"] += f.carried_stages
+        counts["AL updates"] += f.al_updates
+        counts["staged fallbacks"] += f.staged_fallbacks
         counts["symbolic analyses"] += f.symbolic_analyses
         counts["projected iterations"] += f.projected_iterations
         return f
@@ -59,14 +67,17 @@ def main(argv=None) -> int:
     cloth.ClothSolver.step = timed_step
     t0 = time.perf_counter()
     try:
-        result = dwnb.drape(garment, pose=args.pose,
-                            config=dwnb.DrapeConfig(max_edge=args.max_edge, max_settle_steps=args.settle_steps))
+        config = dwnb.DrapeConfig(max_edge=args.max_edge, max_settle_steps=args.settle_steps)
+        config = dataclasses.replace(config, settings=dataclasses.replace(config.settings,
+                                                                          kinematic_in_newton=not args.staged))
+        result = dwnb.drape(garment, pose=args.pose, config=config)
     finally:
         cloth.ClothSolver.step = original
     wall = time.perf_counter() - t0
     r = result.report
     total_it = max(sum(iterations), 1)
-    print(f"tee x{args.size:g} at {args.max_edge} cm: {garment.num_vertices} vertices, T-pose -> {args.pose}")
+    print(f"tee x{args.size:g} at {args.max_edge} cm: {garment.num_vertices} vertices, T-pose -> {args.pose}, "
+          f"kinematic motion {'staged' if args.staged else 'inside Newton'}")
     print(f"wall {wall:.1f} s; stages {r.stage_seconds}")
     print(f"frames {r.frames}, Newton iterations {r.newton_iterations} ({r.newton_iterations / max(r.frames, 1):.1f} per frame)")
     print("over all steps: " + ", ".join(f"{k} {v}" for k, v in counts.items()))

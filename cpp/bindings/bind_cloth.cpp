@@ -405,6 +405,22 @@ void define_solver(nb::module_ &m) {
            nb::arg("positions"), nb::arg("velocities").none());
 }
 
+// (energy, gradient, rows, cols, values): a potential's value, gradient and Hessian triplets.
+nb::tuple potential_tuple(double e, const VecX &g, const std::vector<Triplet> &t) {
+  std::vector<std::int64_t> r, c;
+  std::vector<double> v;
+  for (const auto &q : t) {
+    r.push_back(q.row());
+    c.push_back(q.col());
+    v.push_back(q.value());
+  }
+  const std::size_t nt = v.size();
+  std::vector<double> gv(g.data(), g.data() + g.size());
+  const std::size_t ng = gv.size();
+  return nb::make_tuple(e, to_numpy(std::move(gv), {ng}), to_numpy(std::move(r), {nt}), to_numpy(std::move(c), {nt}),
+                        to_numpy(std::move(v), {nt}));
+}
+
 // dwnb._core.cloth.testing: ClothSolverTesting, functions taking the solver.
 void define_testing(nb::module_ &m) {
   m.def("begin_step", [](ClothSolver &s, double kappa) { ClothSolverTesting::begin_step(s, kappa); },
@@ -422,18 +438,7 @@ void define_testing(nb::module_ &m) {
             nb::gil_scoped_release release;
             e = ClothSolverTesting::incremental_potential(s, x.data(), to_order(order), project, &g, &t);
           }
-          std::vector<std::int64_t> r, c;
-          std::vector<double> v;
-          for (const auto &q : t) {
-            r.push_back(q.row());
-            c.push_back(q.col());
-            v.push_back(q.value());
-          }
-          const std::size_t nt = v.size();
-          std::vector<double> gv(g.data(), g.data() + g.size());
-          const std::size_t ng = gv.size();
-          return nb::make_tuple(e, to_numpy(std::move(gv), {ng}), to_numpy(std::move(r), {nt}),
-                                to_numpy(std::move(c), {nt}), to_numpy(std::move(v), {nt}));
+          return potential_tuple(e, g, t);
         },
         nb::arg("solver"), nb::arg("x"), nb::arg("order") = 2, nb::arg("project") = false,
         "the frozen step's potential at cloth positions x (#V, 3): (energy, gradient (#dofs,), rows, cols, values), "
@@ -456,18 +461,7 @@ void define_testing(nb::module_ &m) {
             e = ClothSolverTesting::kinematic_potential(s, x.data(), y.data(), ids, targets.data(), lambdas.data(),
                                                         stiffness, to_order(order), &g, &t);
           }
-          std::vector<std::int64_t> r, c;
-          std::vector<double> v;
-          for (const auto &q : t) {
-            r.push_back(q.row());
-            c.push_back(q.col());
-            v.push_back(q.value());
-          }
-          const std::size_t nt = v.size();
-          std::vector<double> gv(g.data(), g.data() + g.size());
-          const std::size_t ng = gv.size();
-          return nb::make_tuple(e, to_numpy(std::move(gv), {ng}), to_numpy(std::move(r), {nt}),
-                                to_numpy(std::move(c), {nt}), to_numpy(std::move(v), {nt}));
+          return potential_tuple(e, g, t);
         },
         nb::arg("solver"), nb::arg("x"), nb::arg("y"), nb::arg("obstacles"), nb::arg("targets"), nb::arg("lambdas"),
         nb::arg("stiffness"), nb::arg("order") = 2,
