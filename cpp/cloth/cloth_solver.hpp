@@ -244,7 +244,7 @@ class ClothSolver {
     proximity::BoxSet scratch;
   };
   std::unique_ptr<SweepSets> sweep_sets_;
-  std::unique_ptr<NewtonLinearSolver> linear_solver_;
+  std::unique_ptr<NewtonLinearSolver> linear_solver_, kinematic_linear_solver_;
   Eigen::SparseMatrix<double> constant_hessian_;  // bending + springs, lower triangle, free DOFs
   void build_constant_hessian();
   const Eigen::SparseMatrix<double> &constant_hessian();  // at the current ndof_ (padded for al_)
@@ -257,6 +257,10 @@ class ClothSolver {
     double stiffness = 0, weight = 0;
   } al_;
   std::size_t ndof_cloth_ = 0;  // the free cloth DOFs; ndof_ is larger while al_ has vertices
+  // The kinematic vertices that were unknowns in recent steps: kept as unknowns (held on
+  // their targets when not near) so that the Newton matrix keeps its size and pattern
+  // from step to step and its symbolic analysis is reused.
+  std::vector<std::int32_t> al_slots_;
 };
 
 }  // namespace dwnb::cloth

@@ -20,6 +20,7 @@
 // straight to their targets after a CCD check.
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 #include "cloth/cloth_solver.hpp"
 
@@ -103,6 +104,14 @@ bool ClothSolver::kinematic_newton(StepStats &st, const std::vector<double> &tar
   std::vector<std::int32_t> unknowns;
   for (std::size_t v = 0; v < N; ++v)
     if (near[v]) unknowns.push_back(static_cast<std::int32_t>(v));
+  // The recent steps' unknowns stay unknowns (a far one is on its target already and is
+  // held there), unless they have grown to twice this step's near set: then this step's.
+  {
+    std::vector<std::int32_t> merged;
+    std::set_union(unknowns.begin(), unknowns.end(), al_slots_.begin(), al_slots_.end(), std::back_inserter(merged));
+    if (merged.size() <= 2 * unknowns.size()) unknowns.swap(merged);
+    al_slots_ = unknowns;
+  }
   st.al_vertices += static_cast<int>(unknowns.size());
   double motion = 0;  // the largest distance an unknown has to go this step
   for (auto v : unknowns) motion = std::max(motion, std::sqrt(D[3 * v] * D[3 * v] + D[3 * v + 1] * D[3 * v + 1] +

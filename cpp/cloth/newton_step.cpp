@@ -74,9 +74,13 @@ void ClothSolver::build_friction(StepStats *stats) {
 }
 
 void ClothSolver::newton(StepStats &st) {
-  if (!linear_solver_) linear_solver_ = std::make_unique<NewtonLinearSolver>(settings_.linear_solver, settings_.reuse_symbolic);
+  // The cloth's own system and the one with the kinematic motion's unknowns each keep
+  // their symbolic analysis: a step alternating between them does not analyse anew.
+  std::unique_ptr<NewtonLinearSolver> &solver = ndof_ == ndof_cloth_ ? linear_solver_ : kinematic_linear_solver_;
+  if (!solver) solver = std::make_unique<NewtonLinearSolver>(settings_.linear_solver, settings_.reuse_symbolic);
+  NewtonLinearSolver &linear = *solver;
   const Eigen::SparseMatrix<double> &C = constant_hessian();
-  const int analyses0 = linear_solver_->analyses();
+  const int analyses0 = linear.analyses();
   Eigen::SparseMatrix<double> H(static_cast<Eigen::Index>(ndof_), static_cast<Eigen::Index>(ndof_));
   // The Newton evaluations: gradient and Hessian (without the constant part, added
   // below) over the stencils of the current iterate; `ev` keeps its buffers across
@@ -130,7 +134,7 @@ void ClothSolver::newton(StepStats &st) {
     H.setFromTriplets(ev.hessian.begin(), ev.hessian.end());
     H += C;
     VecX p;
-    bool ok = linear_solver_->solve(H, -g, p) && g.dot(p) < 0;
+    bool ok = linear.solve(H, -g, p) && g.dot(p) < 0;
     if (!ok && exact) {
       ++st.projected_iterations;
       st.time_solve += now_s() - ts;
@@ -140,7 +144,7 @@ void ClothSolver::newton(StepStats &st) {
       ts = now_s();
       H.setFromTriplets(ev.hessian.begin(), ev.hessian.end());
       H += C;
-      ok = linear_solver_->solve(H, -g, p);
+      ok = linear.solve(H, -g, p);
     } else if (!exact) {
       ++st.projected_iterations;
     }
@@ -158,7 +162,7 @@ void ClothSolver::newton(StepStats &st) {
       double shift = std::max(1e-8 * average_mass_, 1e-14 * max_diag);
       for (int attempt = 0; attempt < 6 && !ok; ++attempt, shift *= 100.0) {
         for (Eigen::Index k = 0; k < H.rows(); ++k) H.coeffRef(k, k) += shift;
-        ok = linear_solver_->solve(H, -g, p) && g.dot(p) < 0;
+        ok = linear.solve(H, -g, p) && g.dot(p) < 0;
       }
       if (!ok) {
         p.resize(g.size());
@@ -239,7 +243,7 @@ void ClothSolver::newton(StepStats &st) {
       break;
     }
   }
-  st.symbolic_analyses += linear_solver_->analyses() - analyses0;
+  st.symbolic_analyses += linear.analyses() - analyses0;
 }
 
 StepStats ClothSolver::step(const double *obstacle_t1, const double *fixed_t1, const double *carry) {
