@@ -257,6 +257,14 @@ class ClothSolver {
     double stiffness = 0, weight = 0;
   } al_;
   std::size_t ndof_cloth_ = 0;  // the free cloth DOFs; ndof_ is larger while al_ has vertices
+  // Makes al_'s vertices unknowns (DOFs after the cloth's) for its lifetime; whatever
+  // happens (an exception included), the solver ends with its own DOFs and no al_ vertices.
+  struct KinematicUnknownsScope {
+    ClothSolver &s;
+    KinematicUnknownsScope(ClothSolver &solver, std::vector<std::int32_t> vertices, std::vector<double> target,
+                           std::vector<double> lambda, double stiffness);
+    ~KinematicUnknownsScope();
+  };
   // The kinematic vertices that were unknowns in recent steps: kept as unknowns (held on
   // their targets when not near) so that the Newton matrix keeps its size and pattern
   // from step to step and its symbolic analysis is reused.

@@ -26,28 +26,26 @@
 
 namespace dwnb::cloth {
 
-namespace {
-// Gives the listed vertices DOFs after the cloth's for the life of the scope; whatever
-// happens (an exception included), the solver ends with its own DOFs again.
-struct KinematicUnknownsScope {
-  std::vector<std::int32_t> &dof;
-  std::size_t &ndof;
-  const std::size_t ndof_cloth;
-  std::vector<std::int32_t> vertices;
-  KinematicUnknownsScope(std::vector<std::int32_t> &dof_, std::size_t &ndof_, std::size_t cloth,
-                         const std::vector<std::int32_t> &v)
-      : dof(dof_), ndof(ndof_), ndof_cloth(cloth), vertices(v) {
-    for (auto i : vertices) {
-      dof[i] = static_cast<std::int32_t>(ndof);
-      ndof += 3;
-    }
+ClothSolver::KinematicUnknownsScope::KinematicUnknownsScope(ClothSolver &solver, std::vector<std::int32_t> vertices,
+                                                            std::vector<double> target, std::vector<double> lambda,
+                                                            double stiffness)
+    : s(solver) {
+  s.al_.vertices = std::move(vertices);
+  s.al_.target = std::move(target);
+  s.al_.lambda = std::move(lambda);
+  s.al_.stiffness = stiffness;
+  s.al_.weight = s.average_mass_;
+  for (auto v : s.al_.vertices) {
+    s.dof_[v] = static_cast<std::int32_t>(s.ndof_);
+    s.ndof_ += 3;
   }
-  ~KinematicUnknownsScope() {
-    for (auto i : vertices) dof[i] = -1;
-    ndof = ndof_cloth;
-  }
-};
-}  // namespace
+}
+
+ClothSolver::KinematicUnknownsScope::~KinematicUnknownsScope() {
+  for (auto v : s.al_.vertices) s.dof_[v] = -1;
+  s.ndof_ = s.ndof_cloth_;
+  s.al_.vertices.clear();
+}
 
 bool ClothSolver::kinematic_newton(StepStats &st, const std::vector<double> &target) {
   const std::size_t N = n_ + m_;
@@ -126,20 +124,13 @@ bool ClothSolver::kinematic_newton(StepStats &st, const std::vector<double> &tar
     }
     return worst;
   };
-  al_.vertices = unknowns;
-  al_.target.resize(3 * unknowns.size());
-  al_.lambda.assign(3 * unknowns.size(), 0.0);
-  for (std::size_t k = 0; k < unknowns.size(); ++k)
-    for (int j = 0; j < 3; ++j) al_.target[3 * k + j] = target[3 * unknowns[k] + j];
-  al_.weight = average_mass_;
-  al_.stiffness = settings_.al_stiffness;
-  struct ClearAl {
-    KinematicUnknowns &al;
-    ~ClearAl() { al.vertices.clear(); }
-  } clear_al{al_};
   bool reached = false;
   {
-    KinematicUnknownsScope scope(dof_, ndof_, ndof_cloth_, unknowns);
+    std::vector<double> targets(3 * unknowns.size());
+    for (std::size_t k = 0; k < unknowns.size(); ++k)
+      for (int j = 0; j < 3; ++j) targets[3 * k + j] = target[3 * unknowns[k] + j];
+    KinematicUnknownsScope scope(*this, unknowns, std::move(targets), std::vector<double>(3 * unknowns.size(), 0.0),
+                                 settings_.al_stiffness);
     double before = motion;
     for (int update = 0;; ++update) {
       ++st.kinematic_stages;
@@ -160,7 +151,7 @@ bool ClothSolver::kinematic_newton(StepStats &st, const std::vector<double> &tar
       ++st.al_updates;
     }
   }
-  al_.vertices.clear();  // the unknowns are kinematic vertices again (the scope gave back their DOFs)
+  // (the unknowns are kinematic vertices again: the scope gave back their DOFs)
   if (!reached) return false;
   // The last 0.1%: onto the targets exactly, if CCD allows, and the cloth solved against
   // the body where it belongs.

@@ -37,34 +37,18 @@ double ClothSolverTesting::kinematic_potential(ClothSolver &s, const double *x, 
   std::copy(x, x + 3 * s.n_, X.begin());
   std::copy(y, y + 3 * s.m_, X.begin() + 3 * s.n_);
   const std::size_t k = obstacles.size();
-  s.al_.vertices.clear();
+  std::vector<std::int32_t> vertices;
   for (auto o : obstacles) {
     if (o < 0 || static_cast<std::size_t>(o) >= s.m_) throw std::invalid_argument("obstacles: index out of range");
-    s.al_.vertices.push_back(static_cast<std::int32_t>(s.n_) + o);
+    vertices.push_back(static_cast<std::int32_t>(s.n_) + o);
   }
-  s.al_.target.assign(targets, targets + 3 * k);
-  s.al_.lambda.assign(lambdas, lambdas + 3 * k);
-  s.al_.stiffness = stiffness;
-  s.al_.weight = s.average_mass_;
-  for (auto v : s.al_.vertices) {
-    s.dof_[v] = static_cast<std::int32_t>(s.ndof_);
-    s.ndof_ += 3;
-  }
+  ClothSolver::KinematicUnknownsScope scope(s, std::move(vertices), std::vector<double>(targets, targets + 3 * k),
+                                            std::vector<double>(lambdas, lambdas + 3 * k), stiffness);
   ClothSolver::EvalRequest request;
   request.order = order;
   request.lower_only = false;
   ClothSolver::EvalResult out;
-  try {
-    s.evaluate(X, request, out);
-  } catch (...) {
-    for (auto v : s.al_.vertices) s.dof_[v] = -1;
-    s.ndof_ = s.ndof_cloth_;
-    s.al_.vertices.clear();
-    throw;
-  }
-  for (auto v : s.al_.vertices) s.dof_[v] = -1;
-  s.ndof_ = s.ndof_cloth_;
-  s.al_.vertices.clear();
+  s.evaluate(X, request, out);
   if (gradient) *gradient = std::move(out.gradient);
   if (hessian) *hessian = std::move(out.hessian);
   return out.energy;
