@@ -32,6 +32,9 @@ def main(argv=None) -> int:
     ap.add_argument("--settle-steps", type=int, default=10)
     ap.add_argument("--staged", action="store_true",
                     help="the previous solver's kinematic motion (CCD-limited stages) instead of inside Newton")
+    ap.add_argument("--no-pcg", action="store_true", help="a factorisation per Newton iteration (the previous linear solve)")
+    ap.add_argument("--pcg-tolerance", type=float, default=None)
+    ap.add_argument("--pcg-iterations", type=int, default=None)
     args = ap.parse_args(argv)
 
     import dwnb
@@ -42,16 +45,18 @@ def main(argv=None) -> int:
     if args.size != 1.0:
         pattern = pattern.scaled(args.size)
     garment = dwnb.mesh_pattern(pattern, max_edge=args.max_edge)
-    phases = {"assembly": 0.0, "solve": 0.0, "broad phase": 0.0, "ccd": 0.0, "total": 0.0}
+    phases = {"assembly": 0.0, "solve": 0.0, "of which factorisation": 0.0, "of which analysis": 0.0, "broad phase": 0.0, "ccd": 0.0, "total": 0.0}
     iterations = []
     counts = {"kinematic stages": 0, "carried stages": 0, "AL updates": 0, "staged fallbacks": 0,
-              "symbolic analyses": 0, "projected iterations": 0}
+              "symbolic analyses": 0, "factorisations": 0, "PCG iterations": 0, "projected iterations": 0}
     original = cloth.ClothSolver.step
 
     def timed_step(self, *a, **k):
         f = original(self, *a, **k)
         phases["assembly"] += f.time_assembly
         phases["solve"] += f.time_solve
+        phases["of which factorisation"] += f.time_factorization
+        phases["of which analysis"] += f.time_analysis
         phases["broad phase"] += f.time_broad_phase
         phases["ccd"] += f.time_ccd
         phases["total"] += f.time_total
@@ -61,6 +66,8 @@ def main(argv=None) -> int:
         counts["AL updates"] += f.al_updates
         counts["staged fallbacks"] += f.staged_fallbacks
         counts["symbolic analyses"] += f.symbolic_analyses
+        counts["factorisations"] += f.factorizations
+        counts["PCG iterations"] += f.pcg_iterations
         counts["projected iterations"] += f.projected_iterations
         return f
 
@@ -69,7 +76,13 @@ def main(argv=None) -> int:
     try:
         config = dwnb.DrapeConfig(max_edge=args.max_edge, max_settle_steps=args.settle_steps)
         config = dataclasses.replace(config, settings=dataclasses.replace(config.settings,
-                                                                          kinematic_in_newton=not args.staged))
+                                                                          kinematic_in_newton=not args.staged,
+                                                                          reuse_factorization=not args.no_pcg))
+        if args.pcg_tolerance is not None:
+            config = dataclasses.replace(config, settings=dataclasses.replace(config.settings, pcg_tolerance=args.pcg_tolerance))
+        if args.pcg_iterations is not None:
+            config = dataclasses.replace(config, settings=dataclasses.replace(config.settings,
+                                                                              pcg_max_iterations=args.pcg_iterations))
         result = dwnb.drape(garment, pose=args.pose, config=config)
     finally:
         cloth.ClothSolver.step = original

@@ -269,6 +269,9 @@ void define_types(nb::module_ &m) {
       .def_rw("check_intersections", &SolverSettings::check_intersections)
       .def_rw("linear_solver", &SolverSettings::linear_solver)
       .def_rw("reuse_symbolic", &SolverSettings::reuse_symbolic)
+      .def_rw("reuse_factorization", &SolverSettings::reuse_factorization)
+      .def_rw("pcg_max_iterations", &SolverSettings::pcg_max_iterations)
+      .def_rw("pcg_tolerance", &SolverSettings::pcg_tolerance)
       .def_rw("exact_hessian_first", &SolverSettings::exact_hessian_first)
       .def_rw("kinematic_in_newton", &SolverSettings::kinematic_in_newton)
       .def_rw("max_al_updates", &SolverSettings::max_al_updates)
@@ -284,6 +287,8 @@ void define_types(nb::module_ &m) {
       .def_ro("al_vertices", &StepStats::al_vertices)
       .def_ro("staged_fallbacks", &StepStats::staged_fallbacks)
       .def_ro("symbolic_analyses", &StepStats::symbolic_analyses)
+      .def_ro("factorizations", &StepStats::factorizations)
+      .def_ro("pcg_iterations", &StepStats::pcg_iterations)
       .def_ro("projected_iterations", &StepStats::projected_iterations)
       .def_ro("decrement_stops", &StepStats::decrement_stops)
       .def_ro("stall_stops", &StepStats::stall_stops)
@@ -295,6 +300,8 @@ void define_types(nb::module_ &m) {
       .def_ro("energy", &StepStats::energy)
       .def_ro("time_assembly", &StepStats::time_assembly)
       .def_ro("time_solve", &StepStats::time_solve)
+      .def_ro("time_factorization", &StepStats::time_factorization)
+      .def_ro("time_analysis", &StepStats::time_analysis)
       .def_ro("time_broad_phase", &StepStats::time_broad_phase)
       .def_ro("time_ccd", &StepStats::time_ccd)
       .def_ro("time_total", &StepStats::time_total);
@@ -381,6 +388,8 @@ void define_solver(nb::module_ &m) {
       })
       .def_prop_ro("num_dofs", &ClothSolver::num_dofs)
       .def_prop_ro("kappa", &ClothSolver::kappa)
+      .def_prop_rw("newton_tolerance", &ClothSolver::newton_tolerance, &ClothSolver::set_newton_tolerance,
+                   "m/s, the Newton tolerance of the steps from now on")
       .def("current_min_distance", [](ClothSolver &s) {
         nb::gil_scoped_release release;
         return s.current_min_distance();

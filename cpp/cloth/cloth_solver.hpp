@@ -62,9 +62,12 @@ struct SolverSettings {
   double spring_stiffness = 1000;   // N/m per spring pair
   int max_kinematic_stages = 64;    // obstacle motion split into at most this many CCD-safe parts; more is an error (StepFailed)
   double ccd_eta = 0.9;             // ACCD's conservative rescaling
-  bool check_intersections = true;  // exact intersection test at the start of every step
+  bool check_intersections = false; // exact intersection test at the start of every step (CCD keeps a checked start intersection-free; callers certify end states)
   LinearSolverKind linear_solver = LinearSolverKind::Auto;  // Auto: CHOLMOD supernodal if built with it and the BLAS is optimised, else SimplicialLDLT
   bool reuse_symbolic = true;       // keep the Cholesky's symbolic analysis while the pattern is unchanged
+  bool reuse_factorization = true;  // solve with PCG preconditioned by the last factorisation; refactorise when it stalls
+  int pcg_max_iterations = 12;      // PCG iterations before a refactorisation
+  double pcg_tolerance = 1e-4;      // PCG's relative residual
   bool exact_hessian_first = false; // try the unprojected Hessian first (PSD projection only when not PD): off, the cloth Hessian is rarely PD in contact
   // Kinematic motion inside Newton (IPC's treatment of scripted vertices,
   // kinematic_motion.cpp): kinematic vertices near the cloth become unknowns pulled to
@@ -100,6 +103,8 @@ struct StepStats {
   int al_vertices = 0;     // kinematic vertices that were unknowns of the Newton solve
   int staged_fallbacks = 0;  // steps whose kinematic motion fell back to CCD-limited stages
   int symbolic_analyses = 0;     // sparsity-pattern analyses of the Newton matrix (the rest only refactorise)
+  int factorizations = 0;        // numeric Cholesky factorisations (the other Newton systems were solved by PCG)
+  int pcg_iterations = 0;        // conjugate-gradient iterations, preconditioned by an earlier factorisation
   int projected_iterations = 0;  // Newton iterations that used the per-element PSD projection
   int decrement_stops = 0;    // Newton solves ended by the scene-scaled test (the rest: |p|_inf / dt, stall, or round-off)
   int stall_stops = 0;        // Newton solves ended by the stall test
@@ -109,6 +114,8 @@ struct StepStats {
   double max_speed = 0;       // largest cloth vertex speed at the end of the step, m/s
   double kappa = 0;           // barrier stiffness used
   double energy = 0;          // incremental potential at the end
+  double time_factorization = 0;  // s, of time_solve: symbolic analyses and numeric factorisations
+  double time_analysis = 0;       // s, of time_factorization: the symbolic analyses
   double time_assembly = 0, time_solve = 0, time_broad_phase = 0, time_ccd = 0, time_total = 0;  // s
 };
 
@@ -151,6 +158,10 @@ class ClothSolver {
   const std::vector<double> &masses() const { return mass_; }
   const std::vector<std::int32_t> &dof_map() const { return dof_; }  // vertex -> first DOF or -1
   double kappa() const { return kappa_; }
+  // The Newton tolerance of the steps from now on (m/s, > 0): callers loosen it for
+  // intermediate steps (sewing, a pose path) and restore it for the final settle.
+  double newton_tolerance() const { return settings_.newton_tolerance; }
+  void set_newton_tolerance(double tolerance);
 
   // The largest alpha in [0, 1] such that moving cloth by alpha dx_cloth (#V by 3) and
   // obstacles by alpha dx_obstacles (#O by 3, may be null) keeps every pair farther than

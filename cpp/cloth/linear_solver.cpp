@@ -8,6 +8,8 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <stdexcept>
 #include <type_traits>
 
@@ -42,8 +44,8 @@ struct NewtonLinearSolver::Impl {
 #endif
 };
 
-NewtonLinearSolver::NewtonLinearSolver(LinearSolverKind kind, bool reuse_symbolic)
-    : impl_(std::make_unique<Impl>()), kind_(kind), reuse_(reuse_symbolic) {
+NewtonLinearSolver::NewtonLinearSolver(LinearSolverKind kind, LinearSolveOptions options)
+    : impl_(std::make_unique<Impl>()), kind_(kind), options_(options) {
   // Supernodal CHOLMOD spends its time in BLAS: with an optimised BLAS it is the
   // fastest here; with Debian's reference BLAS Eigen's SimplicialLDLT beats it (docs/benchmarks.md).
   if (kind_ == LinearSolverKind::Auto) {
@@ -62,84 +64,135 @@ NewtonLinearSolver::~NewtonLinearSolver() = default;
 
 namespace {
 
-// H's values laid into the analysed pattern (outer, inner; CSC, sorted rows), with zeros
-// where H has no entry. False when H has an entry the pattern lacks.
-bool embed(const Eigen::SparseMatrix<double> &H, const std::vector<int> &outer, const std::vector<int> &inner,
-           std::vector<double> &values) {
-  values.assign(inner.size(), 0.0);
-  const int n = static_cast<int>(H.cols());
-  const int *ho = H.outerIndexPtr(), *hi = H.innerIndexPtr();
-  const double *hv = H.valuePtr();
-  for (int j = 0; j < n; ++j) {
-    int p = outer[j];
-    const int pe = outer[j + 1];
-    for (int k = ho[j]; k < ho[j + 1]; ++k) {
-      while (p < pe && inner[p] < hi[k]) ++p;
-      if (p == pe || inner[p] != hi[k]) return false;
-      values[p] = hv[k];
-    }
-  }
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Adds v at (r, c) of the compressed lower-triangular H; false when H's pattern lacks it.
+inline bool add_at(Eigen::SparseMatrix<double> &H, int r, int c, double v) {
+  const int *outer = H.outerIndexPtr(), *inner = H.innerIndexPtr();
+  const int *b = inner + outer[c], *e = inner + outer[c + 1];
+  const int *p = std::lower_bound(b, e, r);
+  if (p == e || *p != r) return false;
+  H.valuePtr()[p - inner] += v;
   return true;
 }
 
-// The union of the analysed pattern and H's.
-void pattern_union(const Eigen::SparseMatrix<double> &H, std::vector<int> &outer, std::vector<int> &inner) {
-  const int n = static_cast<int>(H.cols());
-  const int *ho = H.outerIndexPtr(), *hi = H.innerIndexPtr();
+// The union of the patterns of A and B (both compressed, same size), values zero.
+Eigen::SparseMatrix<double> pattern_union(const Eigen::SparseMatrix<double> &A, const Eigen::SparseMatrix<double> &B) {
+  const int n = static_cast<int>(A.cols());
   std::vector<int> o(n + 1, 0), in;
-  in.reserve(inner.size() + H.nonZeros());
+  in.reserve(A.nonZeros() + B.nonZeros());
+  const int *ao = A.outerIndexPtr(), *ai = A.innerIndexPtr(), *bo = B.outerIndexPtr(), *bi = B.innerIndexPtr();
   for (int j = 0; j < n; ++j) {
-    int a = outer[j], b = ho[j];
-    const int ae = outer[j + 1], be = ho[j + 1];
+    int a = ao[j], b = bo[j];
+    const int ae = ao[j + 1], be = bo[j + 1];
     while (a < ae || b < be) {
-      if (b == be || (a < ae && inner[a] < hi[b])) in.push_back(inner[a++]);
-      else if (a == ae || hi[b] < inner[a]) in.push_back(hi[b++]);
-      else { in.push_back(inner[a++]); ++b; }
+      if (b == be || (a < ae && ai[a] < bi[b])) in.push_back(ai[a++]);
+      else if (a == ae || bi[b] < ai[a]) in.push_back(bi[b++]);
+      else { in.push_back(ai[a++]); ++b; }
     }
     o[j + 1] = static_cast<int>(in.size());
   }
-  outer.swap(o);
-  inner.swap(in);
+  std::vector<double> zeros(in.size(), 0.0);
+  return Eigen::Map<const Eigen::SparseMatrix<double>>(n, n, static_cast<Eigen::Index>(in.size()), o.data(), in.data(),
+                                                       zeros.data());
 }
 
 }  // namespace
 
-bool NewtonLinearSolver::solve(const Eigen::SparseMatrix<double> &H, const VecX &rhs, VecX &x) {
-  // The symbolic analysis is kept while H's pattern fits in the analysed one: contacts
-  // come and go between Newton iterations, and H's values are laid into the analysed
-  // pattern with zeros for the missing ones. A new entry grows the pattern to the union
-  // (analysed again), or restarts from H's own when the union has twice H's entries.
-  const int n = static_cast<int>(H.cols()), nnz = static_cast<int>(H.nonZeros());
-  bool analyse = !(reuse_ && analyses_ > 0 && static_cast<int>(outer_.size()) == n + 1);
-  std::vector<double> values;
-  if (!analyse && !embed(H, outer_, inner_, values)) {
-    pattern_union(H, outer_, inner_);
-    if (static_cast<int>(inner_.size()) > 2 * nnz) {
-      outer_.assign(H.outerIndexPtr(), H.outerIndexPtr() + n + 1);
-      inner_.assign(H.innerIndexPtr(), H.innerIndexPtr() + nnz);
-    }
-    embed(H, outer_, inner_, values);
-    analyse = true;
-  } else if (analyse) {
-    outer_.assign(H.outerIndexPtr(), H.outerIndexPtr() + n + 1);
-    inner_.assign(H.innerIndexPtr(), H.innerIndexPtr() + nnz);
-    values.assign(H.valuePtr(), H.valuePtr() + nnz);
+void NewtonLinearSolver::assemble(Eigen::Index n, const std::vector<Triplet> &lower, const Eigen::SparseMatrix<double> &C) {
+  // Straight into the values of the pattern the factorisation analysed: no triplet
+  // sort or compression per iteration. Contacts come and go between iterations; an
+  // entry the pattern lacks grows it to the union (analysed again at the next
+  // factorisation), or restarts from this matrix's own pattern when the union has
+  // twice its entries.
+  bool fits = H_.rows() == n && H_.isCompressed();
+  if (fits) {
+    std::fill(H_.valuePtr(), H_.valuePtr() + H_.nonZeros(), 0.0);
+    for (int j = 0; j < C.outerSize() && fits; ++j)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(C, j); it; ++it)
+        if (!add_at(H_, static_cast<int>(it.row()), j, it.value())) {
+          fits = false;
+          break;
+        }
+    for (std::size_t k = 0; k < lower.size() && fits; ++k)
+      fits = add_at(H_, static_cast<int>(lower[k].row()), static_cast<int>(lower[k].col()), lower[k].value());
+    if (fits) return;
   }
-  const Eigen::Map<const Eigen::SparseMatrix<double>> A(n, n, static_cast<int>(inner_.size()), outer_.data(),
-                                                        inner_.data(), values.data());
-  const Eigen::SparseMatrix<double> M = A;  // the solvers take a SparseMatrix
+  Eigen::SparseMatrix<double> fresh(n, n);
+  fresh.setFromTriplets(lower.begin(), lower.end());
+  fresh += C;
+  fresh.makeCompressed();
+  if (options_.reuse_symbolic && H_.rows() == n && H_.nonZeros() > 0) {
+    Eigen::SparseMatrix<double> grown = pattern_union(H_, fresh);
+    if (grown.nonZeros() <= 2 * fresh.nonZeros()) {
+      for (int j = 0; j < fresh.outerSize(); ++j)
+        for (Eigen::SparseMatrix<double>::InnerIterator it(fresh, j); it; ++it)
+          add_at(grown, static_cast<int>(it.row()), j, it.value());
+      fresh.swap(grown);
+    }
+  }
+  H_.swap(fresh);
+  pattern_changed_ = true;
+}
+
+double NewtonLinearSolver::diagonal(Eigen::Index k) const { return H_.coeff(k, k); }
+
+double NewtonLinearSolver::max_abs_diagonal() const {
+  double m = 0;
+  for (Eigen::Index k = 0; k < H_.rows(); ++k) {
+    const double d = std::abs(H_.coeff(k, k));
+    if (!std::isfinite(d)) return d;
+    m = std::max(m, d);
+  }
+  return m;
+}
+
+void NewtonLinearSolver::shift_diagonal(double shift) {
+  for (Eigen::Index k = 0; k < H_.rows(); ++k) H_.coeffRef(k, k) += shift;  // the diagonal is always in the pattern
+}
+
+bool NewtonLinearSolver::solve(const VecX &rhs, VecX &x, bool allow_reuse) {
+  // PCG first while it pays: after a system it could not solve, the next `pcg_skip_`
+  // systems go straight to a factorisation (1, 3, 7 after failures in a row, at most
+  // 15), so that where the matrix changes too much between iterations (contacts coming
+  // and going) the wasted PCG iterations stay few.
+  if (allow_reuse && options_.reuse_factorization && factor_n_ == H_.rows()) {
+    if (pcg_wait_ > 0) {
+      --pcg_wait_;
+    } else if (pcg(rhs, x)) {
+      ++pcg_solves_;
+      pcg_skip_ = 0;
+      return true;
+    } else {
+      pcg_skip_ = std::min(2 * pcg_skip_ + 1, 15);
+      pcg_wait_ = pcg_skip_;
+    }
+  }
+  return factorize_and_solve(rhs, x);
+}
+
+bool NewtonLinearSolver::factorize_and_solve(const VecX &rhs, VecX &x) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool analyse = pattern_changed_ || !options_.reuse_symbolic || analyses_ == 0;
+  factor_n_ = -1;  // until the factorisation below succeeds
   auto run = [&](auto &solver) {
     if (analyse) {
-      solver.analyzePattern(M);
+      solver.analyzePattern(H_);
       ++analyses_;
+      time_analysis_ += seconds_since(t0);
+      pattern_changed_ = false;
     }
-    solver.factorize(M);
+    solver.factorize(H_);
     ++factorizations_;
+    time_factorization_ += seconds_since(t0);
     if (solver.info() != Eigen::Success) return false;
     if constexpr (std::is_same_v<std::decay_t<decltype(solver)>, decltype(impl_->ldlt)>) {
       // LDL^T also factorises indefinite matrices: positive definite needs D > 0.
       if (!(solver.vectorD().minCoeff() > 0)) return false;
     }
+    factor_n_ = H_.rows();
     x = solver.solve(rhs);
     return solver.info() == Eigen::Success && x.allFinite();
   };
@@ -148,6 +201,57 @@ bool NewtonLinearSolver::solve(const Eigen::SparseMatrix<double> &H, const VecX 
   if (kind_ == LinearSolverKind::CholmodSimplicial) return run(impl_->cholmod_simplicial);
 #endif
   return run(impl_->ldlt);
+}
+
+bool NewtonLinearSolver::apply_factor(const VecX &r, VecX &z) {
+#ifdef DWNB_HAVE_CHOLMOD
+  if (kind_ == LinearSolverKind::Cholmod) z = impl_->cholmod.solve(r);
+  else if (kind_ == LinearSolverKind::CholmodSimplicial) z = impl_->cholmod_simplicial.solve(r);
+  else z = impl_->ldlt.solve(r);
+#else
+  z = impl_->ldlt.solve(r);
+#endif
+  return z.allFinite();
+}
+
+bool NewtonLinearSolver::pcg(const VecX &b, VecX &x) {
+  // Conjugate gradients on H x = b, preconditioned by the factorisation of an earlier
+  // Newton matrix (same size; its pattern may differ). H is positive definite (the
+  // projected Hessian plus the mass matrix), so every iterate from x = 0 is a descent
+  // direction of the Newton model; a curvature that is not positive, or no convergence
+  // in pcg_max_iterations, hands the system back to a fresh factorisation.
+  const Eigen::Index n = H_.rows();
+  x = VecX::Zero(n);
+  const double bnorm = b.norm();
+  if (!(bnorm > 0)) return std::isfinite(bnorm);
+  const double stop = options_.pcg_tolerance * bnorm;
+  const auto A = H_.selfadjointView<Eigen::Lower>();
+  VecX r = b, z, p, Ap(n);
+  if (!apply_factor(r, z)) return false;
+  p = z;
+  double rz = r.dot(z);
+  if (!(rz > 0)) return false;
+  for (int k = 0; k < options_.pcg_max_iterations; ++k) {
+    // converging too slowly to make it within pcg_max_iterations: stop early
+    if (k >= 3) {
+      const double rate = std::pow(r.norm() / bnorm, 1.0 / k);
+      if (!(rate < 1) || std::log(options_.pcg_tolerance) / std::log(rate) > options_.pcg_max_iterations) return false;
+    }
+    Ap.noalias() = A * p;
+    const double pAp = p.dot(Ap);
+    ++pcg_iterations_;
+    if (!(pAp > 0)) return false;
+    const double alpha = rz / pAp;
+    x += alpha * p;
+    r -= alpha * Ap;
+    if (r.norm() <= stop) return x.allFinite();
+    if (!apply_factor(r, z)) return false;
+    const double rz_next = r.dot(z);
+    if (!(rz_next > 0)) return false;
+    p = z + (rz_next / rz) * p;
+    rz = rz_next;
+  }
+  return false;
 }
 
 }  // namespace dwnb::cloth

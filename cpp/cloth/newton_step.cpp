@@ -77,11 +77,19 @@ void ClothSolver::newton(StepStats &st) {
   // The cloth's own system and the one with the kinematic motion's unknowns each keep
   // their symbolic analysis: a step alternating between them does not analyse anew.
   std::unique_ptr<NewtonLinearSolver> &solver = ndof_ == ndof_cloth_ ? linear_solver_ : kinematic_linear_solver_;
-  if (!solver) solver = std::make_unique<NewtonLinearSolver>(settings_.linear_solver, settings_.reuse_symbolic);
+  if (!solver) {
+    LinearSolveOptions options;
+    options.reuse_symbolic = settings_.reuse_symbolic;
+    options.reuse_factorization = settings_.reuse_factorization;
+    options.pcg_max_iterations = settings_.pcg_max_iterations;
+    options.pcg_tolerance = settings_.pcg_tolerance;
+    solver = std::make_unique<NewtonLinearSolver>(settings_.linear_solver, options);
+  }
   NewtonLinearSolver &linear = *solver;
   const Eigen::SparseMatrix<double> &C = constant_hessian();
-  const int analyses0 = linear.analyses();
-  Eigen::SparseMatrix<double> H(static_cast<Eigen::Index>(ndof_), static_cast<Eigen::Index>(ndof_));
+  const int analyses0 = linear.analyses(), factorizations0 = linear.factorizations(), pcg0 = linear.pcg_iterations();
+  const double factor_time0 = linear.time_factorization(), analysis_time0 = linear.time_analysis();
+  const auto n_dof = static_cast<Eigen::Index>(ndof_);
   // The Newton evaluations: gradient and Hessian (without the constant part, added
   // below) over the stencils of the current iterate; `ev` keeps its buffers across
   // iterations.
@@ -131,10 +139,9 @@ void ClothSolver::newton(StepStats &st) {
     const int contacts_now = ev.num_contacts;
     if (!std::isfinite(E)) throw StepFailed("cloth step: the incremental potential is not finite at an iterate");
     double ts = now_s();
-    H.setFromTriplets(ev.hessian.begin(), ev.hessian.end());
-    H += C;
+    linear.assemble(n_dof, ev.hessian, C);
     VecX p;
-    bool ok = linear.solve(H, -g, p) && g.dot(p) < 0;
+    bool ok = linear.solve(-g, p) && g.dot(p) < 0;
     if (!ok && exact) {
       ++st.projected_iterations;
       st.time_solve += now_s() - ts;
@@ -142,9 +149,8 @@ void ClothSolver::newton(StepStats &st) {
       evaluate(X_, newton_eval, ev);
       E = ev.energy;
       ts = now_s();
-      H.setFromTriplets(ev.hessian.begin(), ev.hessian.end());
-      H += C;
-      ok = linear.solve(H, -g, p);
+      linear.assemble(n_dof, ev.hessian, C);
+      ok = linear.solve(-g, p);
     } else if (!exact) {
       ++st.projected_iterations;
     }
@@ -156,17 +162,16 @@ void ClothSolver::newton(StepStats &st) {
       // entry, Levenberg-Marquardt style; as a last resort take the diagonally scaled
       // gradient, a descent direction the CCD line search still keeps safe.
       if (!g.allFinite()) throw StepFailed("cloth step: the gradient is not finite");
-      double max_diag = 0.0;
-      for (Eigen::Index k = 0; k < H.rows(); ++k) max_diag = std::max(max_diag, std::abs(H.coeff(k, k)));
+      const double max_diag = linear.max_abs_diagonal();
       if (!std::isfinite(max_diag)) throw StepFailed("cloth step: the Hessian is not finite");
       double shift = std::max(1e-8 * average_mass_, 1e-14 * max_diag);
       for (int attempt = 0; attempt < 6 && !ok; ++attempt, shift *= 100.0) {
-        for (Eigen::Index k = 0; k < H.rows(); ++k) H.coeffRef(k, k) += shift;
-        ok = linear.solve(H, -g, p) && g.dot(p) < 0;
+        linear.shift_diagonal(shift);
+        ok = linear.solve(-g, p, false) && g.dot(p) < 0;
       }
       if (!ok) {
         p.resize(g.size());
-        for (Eigen::Index k = 0; k < g.size(); ++k) p[k] = -g[k] / std::max(H.coeff(k, k), average_mass_);
+        for (Eigen::Index k = 0; k < g.size(); ++k) p[k] = -g[k] / std::max(linear.diagonal(k), average_mass_);
       }
     }
     st.time_solve += now_s() - ts;
@@ -244,6 +249,10 @@ void ClothSolver::newton(StepStats &st) {
     }
   }
   st.symbolic_analyses += linear.analyses() - analyses0;
+  st.factorizations += linear.factorizations() - factorizations0;
+  st.pcg_iterations += linear.pcg_iterations() - pcg0;
+  st.time_factorization += linear.time_factorization() - factor_time0;
+  st.time_analysis += linear.time_analysis() - analysis_time0;
 }
 
 StepStats ClothSolver::step(const double *obstacle_t1, const double *fixed_t1, const double *carry) {

@@ -70,6 +70,8 @@ void ClothSolver::validate_and_setup(const ClothDescription &p) {
   if (!(settings_.spring_stiffness >= 0)) bad("spring_stiffness: expected a number >= 0");
   if (!(settings_.ccd_eta > 0 && settings_.ccd_eta < 1)) bad("ccd_eta: expected 0 < eta < 1");
   if (settings_.max_newton_iterations < 1) bad("max_newton_iterations: expected >= 1");
+  if (settings_.pcg_max_iterations < 0) bad("pcg_max_iterations: expected >= 0");
+  if (!(settings_.pcg_tolerance > 0 && settings_.pcg_tolerance < 1)) bad("pcg_tolerance: expected 0 < tolerance < 1");
   for (double g : settings_.gravity) if (!std::isfinite(g)) bad("gravity: expected finite components");
 
   if (p.vertices.empty() || p.faces.empty()) bad("vertices, faces: empty cloth mesh");
@@ -263,6 +265,12 @@ void ClothSolver::check_start_state(bool construction, StepStats *stats) {
     fail("cloth state is within the thickness: a contact pair is " + std::to_string(d) + " m apart, thickness " +
          std::to_string(barrier_.dmin) + " m");
   }
+}
+
+void ClothSolver::set_newton_tolerance(double tolerance) {
+  if (!(tolerance > 0) || !std::isfinite(tolerance))
+    bad("newton_tolerance: expected a finite number > 0, got " + std::to_string(tolerance));
+  settings_.newton_tolerance = tolerance;
 }
 
 std::vector<double> ClothSolver::positions() const { return {X_.begin(), X_.begin() + 3 * n_}; }

@@ -15,20 +15,35 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--pose", default="walking", help="target pose name (dwnb body --help lists them)")
     p.add_argument("--max-edge", type=float, default=2.0, metavar="CM", help="mesh resolution (default 2 cm)")
     p.add_argument("--settle-steps", type=int, default=50, help="most steps spent settling")
+    p.add_argument("--grade", choices=("auto", "none"), default="auto",
+                   help="auto (default): a pattern too small around the body is graded up uniformly to fit (at "
+                        "most x1.4, else refused with how much too small it is) and its waistbands lengthened; "
+                        "none: drape it as cut")
     p.add_argument("--out", type=Path, required=True, metavar="DIR")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from dwnb.body import default_model, make_body, pose_names, shape_for_height
-    from dwnb.drape import DrapeConfig, drape
+    from dwnb.body import default_model, make_body, named_pose, pose_names, shape_for_height
+    from dwnb.drape import DrapeConfig, drape, size_to_body
+    from dwnb.drape.placement import design_pose
     from dwnb.pattern import load_pattern
 
     if args.pose not in pose_names():
         raise ValueError(f"--pose: unknown pose {args.pose!r} (poses: {', '.join(pose_names())})")
     pattern = load_pattern(args.spec)
+    shape = shape_for_height(default_model(), args.height) if args.height else None
+    body = make_body(shape) if args.height else None
+    sizing: dict = {"grade": "none"}
+    if args.grade == "auto":
+        # refused here, at once, when it is far too small (DrapeError: exit 2 with the figures)
+        pattern, sizing = size_to_body(pattern, make_body(shape, named_pose(design_pose(pattern))))
+        if sizing["scale"] != 1.0 or sizing["waistband_factor"] != 1.0:
+            print(f"{pattern.name}: graded x{sizing['scale']:g} to go around the body "
+                  f"({sizing['fit_check']['garment_girth_m'] * 100:.0f} cm as cut where the body is "
+                  f"{sizing['fit_check']['body_girth_m'] * 100:.0f} cm), waistbands x{sizing['waistband_factor']:g}",
+                  file=sys.stderr)
     args.out.mkdir(parents=True, exist_ok=True)
-    body = make_body(shape_for_height(default_model(), args.height)) if args.height else None
     start = time.perf_counter()
 
     def progress(stage, step, total):
@@ -54,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
             "\n".join(l for l in obj.splitlines() if not l.startswith(("mtllib", "usemtl"))) + "\n")
     result.body.save(args.out / "body.obj", part="body")
     report = result.report.to_dict() | {"pattern": pattern.name, "pose": args.pose, "max_edge_cm": args.max_edge,
-                                        "vertices": garment.num_vertices}
+                                        "vertices": garment.num_vertices, "sizing": sizing}
     (args.out / "report.json").write_text(json.dumps(report, indent=1, default=str) + "\n")
     r = result.report
     print(f"{pattern.name}: {r.vertices} vertices, {r.frames} steps, {r.newton_iterations} Newton iterations, "

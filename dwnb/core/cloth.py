@@ -103,12 +103,21 @@ class SolverSettings:
     spring_stiffness: float = 1000.0      # N/m per spring (Codim-IPC's stitch stiffness)
     max_kinematic_stages: int = 64        # CCD-safe parts an obstacle's step motion may be split into; more raises StepFailed
     ccd_eta: float = 0.9                  # additive CCD's conservative rescaling
-    check_intersections: bool = True      # exact intersection check at the start of each step
+    # the exact intersection test (and the thickness check) at the start of every step: off by
+    # default, since CCD keeps every step intersection-free from an intersection-free start
+    # (checked at construction and set_state); drapes and dataset samples certify their end
+    # state with the exact test instead (docs/cloth.md, "Guarantees")
+    check_intersections: bool = False
     # sparse Cholesky of the Newton system: "auto" (CHOLMOD supernodal when dwnb was built
     # with it and the BLAS is optimised, e.g. OpenBLAS, else Eigen's SimplicialLDLT), "ldlt",
     # "cholmod" (supernodal) or "cholmod_simplicial"
     linear_solver: str = "auto"
     reuse_symbolic: bool = True           # keep the symbolic analysis while the sparsity pattern is unchanged
+    # solve each Newton system by conjugate gradients preconditioned by the last factorisation,
+    # refactorising only when PCG misses pcg_tolerance (relative residual) in pcg_max_iterations
+    reuse_factorization: bool = True
+    pcg_max_iterations: int = 12
+    pcg_tolerance: float = 1e-4
     exact_hessian_first: bool = False     # try the exact Hessian first (projection only when not PD); rarely PD for cloth in contact
     # Kinematic vertices near the cloth as unknowns of the Newton solve, pulled to their targets by an
     # augmented Lagrangian (IPC; docs/cloth.md, "Moving obstacles"); off: CCD-limited stages only
@@ -131,6 +140,8 @@ class StepFigures:
     al_vertices: int           # kinematic vertices that were unknowns of the Newton solve
     staged_fallbacks: int      # 1 when the motion fell back to CCD-limited stages
     symbolic_analyses: int
+    factorizations: int        # numeric factorisations (the other Newton systems were solved by PCG)
+    pcg_iterations: int        # conjugate-gradient iterations preconditioned by an earlier factorisation
     projected_iterations: int
     decrement_stops: int       # Newton solves of this step ended by the decrement test
     stall_stops: int           # ... by the stall test
@@ -142,6 +153,8 @@ class StepFigures:
     energy: float
     time_assembly: float
     time_solve: float
+    time_factorization: float  # of time_solve: analyses and factorisations
+    time_analysis: float       # of time_factorization: the symbolic analyses
     time_broad_phase: float
     time_ccd: float
     time_total: float
@@ -354,6 +367,16 @@ class ClothSolver:
     @property
     def masses(self) -> np.ndarray:
         return self._core.masses()
+
+    @property
+    def newton_tolerance(self) -> float:
+        """m/s, the Newton tolerance of the steps from now on (``settings.newton_tolerance`` at
+        first): loosen it for intermediate steps, restore it for the last ones."""
+        return float(self._core.newton_tolerance)
+
+    @newton_tolerance.setter
+    def newton_tolerance(self, value: float) -> None:
+        self._core.newton_tolerance = float(value)
 
     def set_state(self, positions: ArrayLike, velocities: ArrayLike | None = None) -> None:
         self._core.set_state(_points(positions, "positions"), None if velocities is None else _points(velocities, "velocities"))

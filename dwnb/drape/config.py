@@ -39,6 +39,9 @@ class DrapeConfig:
     max_pose_split a pose step the solver cannot take is taken as two half steps, each of
                    them likewise, down to this many levels (2: quarter steps)
     pose_seconds   s, how long the body takes from the design pose to the target pose
+    intermediate_tolerance  m/s, the Newton tolerance of the sewing and pose steps,
+                   whose states only lead to the final one; the settle steps use the
+                   strict settings.newton_tolerance (docs/drape.md, "Tolerances")
     settle_speed   m/s, the drape is at rest when no vertex moves faster
     max_settle_steps
     waist_band     m, lower garments: triangles this far below the waist line grip
@@ -55,6 +58,7 @@ class DrapeConfig:
     allow_partial_pose: bool = False
     max_pose_split: int = 2
     pose_seconds: float = 1.0
+    intermediate_tolerance: float = 1e-2
     settle_speed: float = 0.01
     max_settle_steps: int = 50
     waist_band: float = 0.04

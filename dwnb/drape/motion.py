@@ -101,6 +101,7 @@ def settle(run: DrapeRun) -> None:
     """Steps ``run.solver`` until the fastest vertex is slower than config.settle_speed,
     at most config.max_settle_steps steps (the notes say when it did not settle)."""
     config = run.config
+    run.solver.newton_tolerance = config.settings.newton_tolerance  # the final state: the strict tolerance
     with run.timed("settle"):
         settled = False
         figures = None

@@ -71,9 +71,11 @@ def _layer_solver(run: DrapeRun, g, sl: slice, done_layers: list) -> ClothSolver
                          f"{stretch:.3f}, beyond the strain limit {config.material.strain_limit:g} (the garment "
                          "is too small for the body where it is placed)")
     try:
-        return ClothSolver(x, g.faces, g.rest_positions, springs=g.stitch_pairs,
-                           obstacles=[run.obstacle.skin] + done_layers, material=config.material,
-                           settings=config.settings)
+        solver = ClothSolver(x, g.faces, g.rest_positions, springs=g.stitch_pairs,
+                             obstacles=[run.obstacle.skin] + done_layers, material=config.material,
+                             settings=config.settings)
+        solver.newton_tolerance = config.intermediate_tolerance
+        return solver
     except ValueError as exc:
         raise DrapeError(f"sewing {g.pattern.name!r}: the pre-passed garment cannot start the barrier solve "
                          f"({exc}): parts of it were pushed onto each other") from None
@@ -115,6 +117,8 @@ def start_sewn_solver(run: DrapeRun, fall_back_to_springs: bool = False) -> None
         run.solver = ClothSolver(run.sewn.vertices, run.sewn.faces, outfit.rest,
                                  springs=run.sewn.springs(outfit.pairs), obstacles=[run.obstacle.skin],
                                  material=config.material, settings=config.settings)
+        # the pose steps are intermediate; settle() restores the strict tolerance
+        run.solver.newton_tolerance = config.intermediate_tolerance
 
     try:
         build()

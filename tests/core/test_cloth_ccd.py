@@ -102,3 +102,41 @@ def test_random_mesh_trajectories():
         dx = rng.normal(size=(3, 3)) * [0.05, 0.01, 0.05]
         limited += end_state_is_safe(s, dx) < 1
     assert limited > 5
+
+
+def test_additive_ccd_is_never_nan_on_coplanar_and_parallel_edges_at_zero_thickness():
+    # coplanar (and parallel) edge-edge stencils moving in their plane at dmin = 0: the
+    # gap itself goes to zero on the way, where 0/0 once made the time of impact NaN
+    rng = np.random.default_rng(1)
+    for i in range(600):
+        x = np.zeros((4, 3))
+        x[:, :2] = rng.normal(size=(4, 2))
+        dx = np.zeros((4, 3))
+        dx[:, :2] = rng.normal(size=(4, 2))
+        if i % 3 == 0:
+            x[2:] = x[:2] + [[0.5, 0.5, 0]]
+            dx[2:] = dx[:2]
+        elif i % 3 == 1:
+            x[3] = x[2] + 0.7 * (x[1] - x[0])
+            dx[3] = dx[2]
+        toi = c.additive_ccd("edge_edge", x, dx, 0.0)
+        assert not np.isnan(toi)
+        assert toi == np.inf or 0 <= toi <= 1
+        if 0 < toi < 1:  # the stencil is still apart at the time given
+            assert stencil_distance("edge_edge", x + toi * dx) > 0
+
+
+@pytest.mark.parametrize("kind", ["face_vertex", "edge_edge"])
+def test_additive_ccd_within_the_thickness_is_zero_whatever_the_motion(kind):
+    x = (np.array([[0, 0, 1e-5], [-1, -1, 0], [1, -1, 0], [0, 1, 0]], float) if kind == "face_vertex"
+         else np.array([[0, 0, 0], [1, 0, 0], [0.5, -1, 1e-5], [0.5, 1, 1e-5]], float))
+    assert c.additive_ccd(kind, x, np.zeros((4, 3)), 1e-3) == 0  # no motion (was inf)
+    assert c.additive_ccd(kind, x, np.ones((4, 3)), 1e-3) == 0  # a rigid translation
+    touching = x.copy()
+    touching[:, 2] = 0
+    assert c.additive_ccd(kind, touching, np.ones((4, 3)), 0.0) == 0  # touching at dmin = 0
+    # a motion that is not a number is never safe
+    apart = x.copy()
+    apart[(0 if kind == "face_vertex" else slice(2, 4)), 2] += 0.1
+    assert c.additive_ccd(kind, apart, np.zeros((4, 3)), 1e-3) == np.inf
+    assert c.additive_ccd(kind, apart, np.full((4, 3), np.nan), 1e-3) == 0

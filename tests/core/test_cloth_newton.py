@@ -27,8 +27,8 @@ def drop(steps, membrane="tension_field", **settings):
 # picks among wrinkle patterns 2e-4 m apart after a few steps, which says nothing about
 # the linear solvers compared here.
 def test_symbolic_reuse_gives_the_same_steps():
-    a, sa, _, _ = drop(6, membrane="stvk", linear_solver="ldlt", reuse_symbolic=True)
-    b, sb, _, _ = drop(6, membrane="stvk", linear_solver="ldlt", reuse_symbolic=False)
+    a, sa, _, _ = drop(6, membrane="stvk", linear_solver="ldlt", reuse_symbolic=True, reuse_factorization=False)
+    b, sb, _, _ = drop(6, membrane="stvk", linear_solver="ldlt", reuse_symbolic=False, reuse_factorization=False)
     # the same Newton path; thread-order round-off in the parallel assembly can tip a
     # convergence test by one iteration, never more
     assert all(abs(x.newton_iterations - y.newton_iterations) <= 1 for x, y in zip(sa, sb))
@@ -38,6 +38,26 @@ def test_symbolic_reuse_gives_the_same_steps():
     # without reuse every factorisation is analysed; with it only pattern changes are
     assert sum(s.symbolic_analyses for s in sa) < sum(s.symbolic_analyses for s in sb)
     assert sum(s.symbolic_analyses for s in sb) >= sum(s.newton_iterations for s in sb)
+    assert all(s.pcg_iterations == 0 and s.factorizations >= s.newton_iterations for s in sa)
+
+
+def test_factorisation_reuse_as_pcg_preconditioner_gives_the_same_steps():
+    # PCG preconditioned by the last factorisation, to a relative residual of 1e-6:
+    # the same drape as a factorisation per Newton iteration, with far fewer of them
+    a, sa, _, _ = drop(6, membrane="stvk", reuse_factorization=True, pcg_tolerance=1e-6, pcg_max_iterations=30)
+    b, sb, _, _ = drop(6, membrane="stvk", reuse_factorization=False)
+    assert np.allclose(a.positions, b.positions, rtol=0, atol=1e-5)
+    fa, fb = sum(s.factorizations for s in sa), sum(s.factorizations for s in sb)
+    assert fb >= sum(s.newton_iterations for s in sb)
+    assert fa < 0.8 * fb
+    assert sum(s.pcg_iterations for s in sa) > 0
+    assert all(s.time_factorization <= s.time_solve for s in sa)
+
+
+def test_a_pcg_that_cannot_converge_refactorises():
+    # zero PCG iterations allowed: every system is factorised, as without reuse
+    a, sa, _, _ = drop(3, membrane="stvk", reuse_factorization=True, pcg_max_iterations=0)
+    assert all(s.factorizations >= s.newton_iterations for s in sa)
 
 
 @pytest.mark.skipif(not _core.cloth.cholmod_available(), reason="built without CHOLMOD")

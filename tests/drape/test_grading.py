@@ -1,0 +1,69 @@
+"""The girth check before a drape: a pattern too small around the body is graded up,
+or refused with how much too small it is; one that fits is left as cut."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import dwnb
+from dwnb.body import make_body, named_pose
+from dwnb.drape import DrapeError, fit_check, grade_to_fit, size_to_body
+from dwnb.drape.grading import body_girth, garment_girths
+from dwnb.mesh.garment import mesh_pattern
+
+PATTERNS = str(Path(__file__).resolve().parents[2] / "dwnb/data/patterns/neuraltailor")
+
+
+@pytest.fixture(scope="module")
+def t_body():
+    return make_body(None, named_pose("t_pose"))
+
+
+@pytest.fixture(scope="module")
+def tee():
+    return dwnb.load_pattern(PATTERNS + "/basic_tee/tee.json")
+
+
+def test_girths_scale_with_the_pattern(tee):
+    g = mesh_pattern(tee, max_edge=4.0)
+    g2 = mesh_pattern(tee.scaled(1.2), max_edge=4.0)
+    h = np.array([0.0])
+    a, b = garment_girths(g, h), garment_girths(g2, h * 1.2)
+    assert a[0] > 0.5  # the tee is more than 50 cm around at its origin's height
+    assert b[0] == pytest.approx(1.2 * a[0], rel=0.03)
+
+
+def test_body_girth_leaves_the_arms_out(t_body):
+    chest = t_body.joint("spine3")[1]
+    girth, region = body_girth(t_body, float(chest))
+    assert region == "torso"
+    assert 0.6 < girth < 1.3  # a chest, not a chest with the arms' span around it
+    below_knee = t_body.joint("left_knee")[1] - 0.1
+    assert body_girth(t_body, float(below_knee))[1] == "legs"
+
+
+def test_a_tee_cut_for_a_smaller_body_is_graded_up_to_fit(t_body, tee):
+    c = fit_check(tee, t_body)
+    assert 1.0 < c.scale < 1.3  # NeuralTailor's tee is cut for a smaller body (docs/drape.md, "Sizing")
+    assert c.garment_girth < c.body_girth
+    graded, check = grade_to_fit(tee, t_body)
+    assert check == c
+    assert fit_check(graded, t_body).fits
+    assert graded.name == tee.name
+    # two sizes up (the size the benchmarks drape) fits as it is
+    big = tee.scaled(1.16)
+    same, check = grade_to_fit(big, t_body)
+    assert check.fits and same is big
+
+
+def test_a_pattern_far_too_small_is_refused_with_by_how_much(t_body, tee):
+    with pytest.raises(DrapeError, match=r"too small for the body: \d+ cm around .* would need scaling by"):
+        grade_to_fit(tee.scaled(0.6), t_body)
+
+
+def test_size_to_body_also_lengthens_waistbands(t_body):
+    p = dwnb.load_pattern(PATTERNS + "/skirts/skirt_waistband.json")
+    sized, record = size_to_body(p, t_body)
+    assert record["waistband_factor"] > 1.0  # NeuralTailor's 52 cm bands
+    assert record["scale"] == 1.0  # the skirt itself goes around
+    assert set(record["fit_check"]) >= {"scale", "height_m", "garment_girth_m", "body_girth_m", "region"}
