@@ -28,17 +28,22 @@ def sphere(count: int = 24) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(s.vertices, dtype=np.float64), np.asarray(s.faces, dtype=np.int64)
 
 
-def settled(settle_steps: int) -> tuple[ClothSolver, np.ndarray, np.ndarray]:
+# the solver before issue 15: obstacles moved in CCD-limited stages, a factorisation per
+# Newton iteration
+PREVIOUS = SolverSettings(kinematic_in_newton=False, reuse_factorization=False)
+
+
+def settled(settle_steps: int, settings: SolverSettings) -> tuple[ClothSolver, np.ndarray, np.ndarray]:
     S, SF = sphere()
     V, F, uv = square_cloth(30, size=0.6, height=RADIUS + 0.01)
-    solver = ClothSolver(V, F, rest_uv=uv, obstacles=[(S, SF)], settings=SolverSettings())
+    solver = ClothSolver(V, F, rest_uv=uv, obstacles=[(S, SF)], settings=settings)
     for _ in range(settle_steps):
         solver.step()
     return solver, S, SF
 
 
-def sweep(speed: float, steps: int, settle_steps: int) -> dict:
-    solver, S, SF = settled(settle_steps)
+def sweep(speed: float, steps: int, settle_steps: int, settings: SolverSettings = SolverSettings()) -> dict:
+    solver, S, SF = settled(settle_steps, settings)
     dt = solver.settings.dt
     rows = []
     error = None
@@ -50,13 +55,26 @@ def sweep(speed: float, steps: int, settle_steps: int) -> dict:
         except RuntimeError as exc:
             error = f"step {k + 1}: {exc}"
             break
-        rows.append((f.newton_iterations, f.kinematic_stages, time.perf_counter() - t0, f.min_distance))
+        rows.append((f.newton_iterations, f.kinematic_stages, time.perf_counter() - t0, f.min_distance,
+                     f.factorizations))
     X = solver.positions
     return {"speed": speed, "steps_done": len(rows), "error": error,
             "newton_per_step": [r[0] for r in rows], "stages_per_step": [r[1] for r in rows],
+            "factorizations_per_step": [r[4] for r in rows],
             "seconds_per_step": [round(r[2], 3) for r in rows],
             "min_distance_mm": min((r[3] for r in rows), default=float("nan")) * 1e3,
-            "intersecting": bool(has_intersections(X, solver.faces, [(solver.obstacle_positions, SF)]))}
+            "intersecting": bool(has_intersections(X, solver.faces, [(solver.obstacle_positions, SF)])),
+            "ipctk_intersecting": _ipctk_intersecting(X, solver.faces, solver.obstacle_positions, SF)}
+
+
+def _ipctk_intersecting(X, F, S, SF):
+    try:
+        import ipctk
+    except ImportError:
+        return None
+    V = np.concatenate([X, S])
+    faces = np.concatenate([F, SF + len(X)])
+    return bool(ipctk.has_intersections(ipctk.CollisionMesh(V, ipctk.edges(faces), faces), V))
 
 
 def main() -> None:
@@ -64,17 +82,26 @@ def main() -> None:
     ap.add_argument("--speed", type=float, action="append", help="m/s (repeatable; default 0.5 and 2.0)")
     ap.add_argument("--steps", type=int, default=10, help="moving steps (default 10)")
     ap.add_argument("--settle-steps", type=int, default=15, help="steps the cloth settles first (default 15)")
+    ap.add_argument("--no-baseline", action="store_true", help="skip the previous solver's run")
     args = ap.parse_args()
     for speed in args.speed or [0.5, 2.0]:
-        r = sweep(speed, args.steps, args.settle_steps)
-        its = r["newton_per_step"]
-        print(f"speed {speed:g} m/s ({speed * 40:g} mm/step): {r['steps_done']}/{args.steps} steps"
-              + (f", stopped: {r['error']}" if r["error"] else ""))
-        if its:
-            print(f"  Newton iterations per step: mean {np.mean(its):.1f}, max {max(its)}; kinematic stages per "
-                  f"step: mean {np.mean(r['stages_per_step']):.1f}; seconds per step: mean "
-                  f"{np.mean(r['seconds_per_step']):.2f}")
-            print(f"  min distance {r['min_distance_mm']:.4f} mm, intersecting: {r['intersecting']}")
+        runs = [("now", SolverSettings())] + ([] if args.no_baseline else [("previous", PREVIOUS)])
+        means = {}
+        for name, settings in runs:
+            r = sweep(speed, args.steps, args.settle_steps, settings)
+            its = r["newton_per_step"]
+            print(f"speed {speed:g} m/s ({speed * 40:g} mm/step), {name} solver: {r['steps_done']}/{args.steps} steps"
+                  + (f", stopped: {r['error']}" if r["error"] else ""))
+            if its:
+                means[name] = (np.mean(its), np.mean(r["factorizations_per_step"]), np.mean(r["seconds_per_step"]))
+                print(f"  Newton iterations per step: mean {np.mean(its):.1f}, max {max(its)}; factorisations per "
+                      f"step: mean {means[name][1]:.1f}; kinematic stages per step: mean "
+                      f"{np.mean(r['stages_per_step']):.1f}; seconds per step: mean {means[name][2]:.2f}")
+                print(f"  min distance {r['min_distance_mm']:.4f} mm, intersecting: {r['intersecting']}, "
+                      f"ipctk: {r['ipctk_intersecting']}")
+        if len(means) == 2:
+            (a, fa, ta), (b, fb, tb) = means["now"], means["previous"]
+            print(f"  previous / now: Newton iterations {b / a:.1f}x, factorisations {fb / fa:.1f}x, wall {tb / ta:.1f}x")
 
 
 if __name__ == "__main__":

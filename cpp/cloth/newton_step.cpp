@@ -177,7 +177,9 @@ void ClothSolver::newton(StepStats &st) {
     st.time_solve += now_s() - ts;
     ++st.newton_iterations;
     const double pinf = p.lpNorm<Eigen::Infinity>();
-    if (pinf / dt <= settings_.newton_tolerance) break;
+    // Converged: the step the factorisation gave is still taken (CCD-bounded, if it
+    // lowers the energy) rather than thrown away, and Newton ends after it.
+    bool converged = pinf / dt <= settings_.newton_tolerance;
     // Scene-scaled decrement test (docs/cloth.md, "Convergence"): the Newton decrement
     // -g.p = p^T H p (twice the decrease the quadratic model predicts; >= p^T M p) is
     // below the energy of moving all the free mass by newton_tolerance * dt, i.e. the
@@ -186,9 +188,10 @@ void ClothSolver::newton(StepStats &st) {
     const double decrement = -g.dot(p);
     const double v_tol_dt = settings_.newton_tolerance * dt;
     const double v_rel_dt = settings_.newton_relative_tolerance * bbox_diagonal_ * dt;
-    if (!settings_.strict_convergence && pinf <= v_rel_dt && decrement <= free_mass_ * v_tol_dt * v_tol_dt) {
+    if (!converged && !settings_.strict_convergence && pinf <= v_rel_dt &&
+        decrement <= free_mass_ * v_tol_dt * v_tol_dt) {
       ++st.decrement_stops;
-      break;
+      converged = true;
     }
     std::fill(P.begin(), P.end(), 0.0);
     for (std::size_t i = 0; i < n_ + m_; ++i)  // cloth, and the kinematic unknowns of kinematic_newton()
@@ -201,12 +204,13 @@ void ClothSolver::newton(StepStats &st) {
       ++ccd_limited_here;
     }
     last_pinf_dt = pinf / dt;
+    if (converged && !(alpha > 0)) break;
     if (!(alpha > 0)) throw StepFailed("cloth step: CCD allows no motion (a pair is at the thickness)");
     const double slope = g.dot(p);
     bool accepted = false;
     double E_accepted = E;
     const double alpha_full = alpha;
-    for (int ls = 0; ls < 60; ++ls) {
+    for (int ls = 0; ls < (converged ? 3 : 60); ++ls) {  // a converged step: a few tries, it is tiny
       for (std::size_t i = 0; i < X_.size(); ++i) trial[i] = X_[i] + alpha * P[i];
       const double Et = energy(trial, &swept, &st);
       if (Et <= E + 1e-4 * alpha * std::min(slope, 0.0)) {
@@ -219,13 +223,14 @@ void ClothSolver::newton(StepStats &st) {
     }
     if (!accepted) {
       // Round-off can hide the last decrease near the optimum.
-      if (pinf / dt <= 10 * settings_.newton_tolerance) break;
+      if (converged || pinf / dt <= 10 * settings_.newton_tolerance) break;
       if (!settings_.strict_convergence && pinf <= v_rel_dt && decrement <= 100 * free_mass_ * v_tol_dt * v_tol_dt) break;
       throw StepFailed("cloth step: line search found no decrease (|p|_inf / dt = " + std::to_string(pinf / dt) + " m/s)");
     }
     last_alpha = alpha;
     X_.swap(trial);
     here.swap(swept);
+    if (converged) break;
     // Adaptive stiffness (IPC): a gap that keeps shrinking below eps doubles kappa.
     const double gap = dmin_now - barrier_.dmin;
     if (prev_gap < gap_eps && gap < gap_eps && gap < prev_gap) kappa_ = std::min(2 * kappa_, kappa_max_);

@@ -40,8 +40,8 @@ class DrapeConfig:
                    them likewise, down to this many levels (2: quarter steps)
     pose_seconds   s, how long the body takes from the design pose to the target pose
     intermediate_tolerance  m/s, the Newton tolerance of the sewing and pose steps,
-                   whose states only lead to the final one; the settle steps use the
-                   strict settings.newton_tolerance (docs/drape.md, "Tolerances")
+                   whose states only lead to the final one; the settle steps use
+                   settings.newton_tolerance (docs/drape.md, "Tolerances")
     settle_speed   m/s, the drape is at rest when no vertex moves faster
     max_settle_steps
     waist_band     m, lower garments: triangles this far below the waist line grip
@@ -58,7 +58,11 @@ class DrapeConfig:
     allow_partial_pose: bool = False
     max_pose_split: int = 2
     pose_seconds: float = 1.0
-    intermediate_tolerance: float = 1e-2
+    # measured on the tee (docs/benchmarks.md, "Intermediate tolerance"): 1e-2 m/s moved the
+    # settled garment by 0.49 mm on average (95th percentile 0.83 mm) but took 7% more
+    # Newton iterations (the kinematic motion's augmented Lagrangian then needs more
+    # multiplier updates), so the default is the strict tolerance
+    intermediate_tolerance: float = 1e-3
     settle_speed: float = 0.01
     max_settle_steps: int = 50
     waist_band: float = 0.04

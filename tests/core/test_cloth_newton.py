@@ -119,3 +119,28 @@ def test_scene_scaled_convergence_takes_no_more_iterations_to_the_same_state():
 def test_unknown_membrane_model_is_an_error():
     with pytest.raises(ValueError, match="membrane"):
         drop(1, membrane="neo_hookean")
+
+
+def test_a_looser_newton_tolerance_takes_fewer_iterations_and_is_checked():
+    V, F, uv = square_cloth(9, 0.4, height=0.21)
+    S = sphere()
+    a = ClothSolver(V, F, rest_uv=uv, obstacles=S)
+    b = ClothSolver(V, F, rest_uv=uv, obstacles=S)
+    assert b.newton_tolerance == SolverSettings().newton_tolerance
+    b.newton_tolerance = 1e-1
+    ia = sum(a.step().newton_iterations for _ in range(8))
+    ib = sum(b.step().newton_iterations for _ in range(8))
+    assert ib < ia
+    assert not has_intersections(b.positions, F, S)
+    for bad in (0.0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="newton_tolerance"):
+            b.newton_tolerance = bad
+    assert b.newton_tolerance == 1e-1
+
+
+def test_the_per_step_intersection_test_can_be_asked_for():
+    # off by default (CCD keeps a checked start intersection-free); on, the same steps
+    a, sa, F, S = drop(4, check_intersections=True)
+    b, sb, _, _ = drop(4)
+    assert [x.newton_iterations for x in sa] == pytest.approx([y.newton_iterations for y in sb], abs=1)
+    assert not has_intersections(a.positions, F, S)
