@@ -65,7 +65,7 @@ struct SolverSettings {
   bool check_intersections = false; // exact intersection test at the start of every step (CCD keeps a checked start intersection-free; callers certify end states)
   LinearSolverKind linear_solver = LinearSolverKind::Auto;  // Auto: CHOLMOD supernodal if built with it and the BLAS is optimised, else SimplicialLDLT
   bool reuse_symbolic = true;       // keep the Cholesky's symbolic analysis while the pattern is unchanged
-  bool reuse_factorization = true;  // solve with PCG preconditioned by the last factorisation; refactorise when it stalls
+  bool reuse_factorization = false; // solve with PCG preconditioned by the last factorisation first; refactorise when it stalls (measured: no gain in contact, docs/benchmarks.md)
   int pcg_max_iterations = 12;      // PCG iterations before a refactorisation
   double pcg_tolerance = 1e-4;      // PCG's relative residual
   bool exact_hessian_first = false; // try the unprojected Hessian first (PSD projection only when not PD): off, the cloth Hessian is rarely PD in contact

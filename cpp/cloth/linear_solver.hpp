@@ -24,7 +24,7 @@ bool optimized_blas_loaded();
 
 struct LinearSolveOptions {
   bool reuse_symbolic = true;       // keep the analysis while the pattern fits in the analysed one
-  bool reuse_factorization = true;  // PCG preconditioned by the last factorisation before refactorising
+  bool reuse_factorization = false; // PCG preconditioned by the last factorisation before refactorising
   int pcg_max_iterations = 12;      // PCG gives up (and the matrix is refactorised) after this many
   double pcg_tolerance = 1e-4;      // PCG's stop: |H x - rhs| <= this |rhs|
 };

@@ -113,9 +113,11 @@ class SolverSettings:
     # "cholmod" (supernodal) or "cholmod_simplicial"
     linear_solver: str = "auto"
     reuse_symbolic: bool = True           # keep the symbolic analysis while the sparsity pattern is unchanged
-    # solve each Newton system by conjugate gradients preconditioned by the last factorisation,
-    # refactorising only when PCG misses pcg_tolerance (relative residual) in pcg_max_iterations
-    reuse_factorization: bool = True
+    # solve each Newton system by conjugate gradients preconditioned by the last factorisation
+    # first, refactorising only when PCG misses pcg_tolerance (relative residual) in
+    # pcg_max_iterations; off by default: in contact the barrier Hessians change too much
+    # between iterations for it to pay (docs/benchmarks.md, "Linear solve")
+    reuse_factorization: bool = False
     pcg_max_iterations: int = 12
     pcg_tolerance: float = 1e-4
     exact_hessian_first: bool = False     # try the exact Hessian first (projection only when not PD); rarely PD for cloth in contact
