@@ -11,6 +11,9 @@ covers, the garment's girth with the body's:
   run along the arms) are cut by the horizontal plane y, and the cuts' lengths are
   measured in the panels' own flat (rest) coordinates and summed: the length of cloth
   around the body at that height once the side seams are sewn;
+  heights where the cuts do not close into a loop across the seams (a cut ending on a
+  hem, or on a seam whose partner edge the plane does not cross: a curved hem's sides,
+  a circle skirt's waist arc, the gap between a tiered skirt's tiers) are left out;
 - the body's girth there: the convex-hull perimeter of the skin's cross-section, the
   arms left out (skin nearer the arm bones than the spine's), below the crotch of
   both legs together.
@@ -118,17 +121,64 @@ def _plane_cuts(y: np.ndarray, F: np.ndarray, values: np.ndarray, h: float) -> n
     return np.take_along_axis(P[two], order[:, :, None], axis=1)
 
 
-def garment_girths(garment: Garment, heights: np.ndarray, offset_y: float = 0.0) -> np.ndarray:
+def garment_girths(garment: Garment, heights: np.ndarray, offset_y: float = 0.0,
+                   closed_only: bool = False) -> np.ndarray:
     """(len(heights),) the garment's girth (m, rest lengths) at each height, the garment
-    shifted up by ``offset_y`` (m): the summed flat lengths of the upright panels' cuts."""
+    shifted up by ``offset_y`` (m): the summed flat lengths of the upright panels' cuts.
+
+    closed_only: 0 at heights where the cuts do not close into loops once sewn: where a
+    cut ends on an outline edge that is not stitched, or whose stitched partner the plane
+    does not cross (a hem or waist that is not level: a curved hem's sides, the ends of a
+    circle skirt's waist arc, the gap between a tiered skirt's tiers, the lower of a front
+    and back hem). There only part of the way around is cloth, which is not the girth."""
     F = garment.faces[_upright_faces(garment)]
     y = garment.vertices[:, 1] + offset_y
     uv = garment.uv * CM
     out = np.zeros(len(heights))
+    outline = _outline_edges(garment) if closed_only else None
     for k, h in enumerate(heights):
         seg = _plane_cuts(y, F, uv, float(h))
+        if outline is not None and not _cuts_close(y, F, float(h), garment, outline):
+            continue
         out[k] = float(np.linalg.norm(seg[:, 0] - seg[:, 1], axis=1).sum())
     return out
+
+
+def _outline_edges(garment: Garment) -> dict:
+    """(smaller vertex id, larger) of each pair of consecutive samples on a panel outline
+    -> (panel name, edge id)."""
+    out = {}
+    for key, ids in garment.edge_vertices.items():
+        for a, b in zip(ids[:-1], ids[1:]):
+            out[(int(min(a, b)), int(max(a, b)))] = key
+    return out
+
+
+def _cuts_close(y: np.ndarray, F: np.ndarray, h: float, garment: Garment, outline: dict) -> bool:
+    """Whether every end of the plane y = h's cuts through F lies on an outline edge that
+    is stitched to an edge the plane also crosses (so the loop goes on across the seam)."""
+    partners: dict = {}
+    for s in garment.pattern.stitches:
+        a, b = (s.a.panel, s.a.edge), (s.b.panel, s.b.edge)
+        partners.setdefault(a, []).append(b)
+        partners.setdefault(b, []).append(a)
+
+    def crossed(key) -> bool:
+        ys = y[garment.edge_vertices[key]]
+        return bool(ys.min() < h < ys.max())
+
+    ya = y[F]
+    tri = F[(ya.min(axis=1) < h) & (ya.max(axis=1) > h)]
+    for c0, c1 in ((0, 1), (1, 2), (2, 0)):
+        i, j = tri[:, c0], tri[:, c1]
+        hit = (y[i] - h) * (y[j] - h) < 0
+        for u, v in zip(i[hit], j[hit]):
+            key = outline.get((int(min(u, v)), int(max(u, v))))
+            if key is None:
+                continue  # inside a panel: the cut goes on in the next triangle
+            if not any(crossed(p) for p in partners.get(key, [])):
+                return False
+    return True
 
 
 def _hull_perimeter(points: np.ndarray) -> float:
@@ -194,7 +244,7 @@ def fit_check(pattern: Pattern, body: Body, ease: float = 0.03, step: float = 0.
     knee = max(body.joint("left_knee")[1], body.joint("right_knee")[1])
     lo, hi = max(y.min() + 0.02, knee), min(y.max() - 0.05, armpit)
     heights = np.arange(lo, hi, step) if hi > lo else np.zeros(0)
-    G = garment_girths(g, heights, offset[1])
+    G = garment_girths(g, heights, offset[1], closed_only=True)
     best = FitCheck(0.0, float(y.mean()), 0.0, 0.0, "torso")
     for h, gg in zip(heights, G):
         if gg <= 0:

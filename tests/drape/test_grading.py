@@ -67,3 +67,37 @@ def test_size_to_body_also_lengthens_waistbands(t_body):
     assert record["waistband_factor"] > 1.0  # NeuralTailor's 52 cm bands
     assert record["scale"] == 1.0  # the skirt itself goes around
     assert set(record["fit_check"]) >= {"scale", "height_m", "garment_girth_m", "body_girth_m", "region"}
+
+
+def _v_hem_tube(tmp_path):
+    """A tube of two 50 cm wide panels sewn at the sides (GarmentCode JSON), the front's
+    hem a V 8 cm lower at the centre than at the side seams, the back's hem level."""
+    import json
+
+    front = {"translation": [0, 100, 15], "rotation": [0, 0, 0],
+             "vertices": [[-25, 8], [0, 0], [25, 8], [25, 38], [-25, 38]],
+             "edges": [{"endpoints": [i, (i + 1) % 5]} for i in range(5)]}
+    back = {"translation": [0, 100, -15], "rotation": [0, 180, 0],
+            "vertices": [[-25, 8], [25, 8], [25, 38], [-25, 38]],
+            "edges": [{"endpoints": [i, (i + 1) % 4]} for i in range(4)]}
+    spec = {"pattern": {"panels": {"front": front, "back": back}, "panel_order": ["front", "back"],
+                        "stitches": [[{"panel": "front", "edge": 2}, {"panel": "back", "edge": 3}],
+                                     [{"panel": "front", "edge": 4}, {"panel": "back", "edge": 1}]]},
+            "parameters": {}, "parameter_order": [],
+            "properties": {"curvature_coords": "relative", "normalize_panel_translation": False,
+                           "normalized_edge_loops": True, "units_in_meter": 100}}
+    path = tmp_path / "v_hem_specification.json"
+    path.write_text(json.dumps(spec))
+    return dwnb.load_pattern(path)
+
+
+def test_a_hem_that_is_not_level_is_not_taken_for_the_girth(tmp_path):
+    # Below the back's hem only part of the front is cloth: a plane there cuts the front
+    # from hem to hem, not a loop around the body (GarmentCode's curved hems, circle-skirt
+    # waists and tiered skirts were graded up by 1.25-1.28 for it, then could not be sewn).
+    g = mesh_pattern(_v_hem_tube(tmp_path), max_edge=2.0)
+    h = np.array([1.04, 1.20])  # m: inside the V; above it, where the tube is whole
+    partial, whole = garment_girths(g, h)
+    assert 0 < partial < 0.5 and whole == pytest.approx(1.0, rel=0.01)
+    closed = garment_girths(g, h, closed_only=True)
+    assert closed[0] == 0.0 and closed[1] == pytest.approx(whole)
