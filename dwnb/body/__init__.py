@@ -4,7 +4,7 @@
 code, CC0 assets). Shapes come from anny's phenotypes (`Shape`) or from
 measurements (`shape_from_measurements`); poses from the named library
 (`named_pose`, `pose_names`), explicit joint rotations (`Pose.from_rotations`)
-or interpolation (`interpolate_poses`). docs/body.md has the conventions.
+or interpolation (`interpolate_poses`) and mirroring (`mirror_pose`). docs/body.md has the conventions.
 """
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 from dwnb.body.body import PHENOTYPES, SIMULATION_PART, Body, Shape, ShapeLike
 from dwnb.body import measurements as _measurements
 from dwnb.body.measurements import MEASUREMENTS, Measurements, ShapeFit, shape_for_height
-from dwnb.body.poses import JOINTS, Pose, PoseLike, interpolate_poses, named_pose, pose_names
+from dwnb.body.poses import JOINTS, Pose, PoseLike, interpolate_poses, mirror_pose, named_pose, pose_names
 
 if TYPE_CHECKING:
     from dwnb.body.anny_model import AnnyModel
@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 
 __all__ = ["Body", "Shape", "Pose", "PHENOTYPES", "JOINTS", "SIMULATION_PART", "MEASUREMENTS", "Measurements",
            "ShapeFit", "make_body", "default_model", "measure", "shape_for_height", "shape_from_measurements",
-           "named_pose", "pose_names", "interpolate_poses", "AnnyModel", "SmplxModel"]
+           "named_pose", "pose_names", "interpolate_poses", "mirror_pose", "AnnyModel", "SmplxModel"]
 
 
 def default_model() -> AnnyModel:

@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike
 
 from dwnb.body.rotations import axis_rotation, matrix_to_rotvec, rotvec_to_matrix, slerp_rotvecs
 
-__all__ = ["JOINTS", "JOINT_PARENTS", "Pose", "named_pose", "pose_names", "interpolate_poses", "as_pose"]
+__all__ = ["JOINTS", "JOINT_PARENTS", "Pose", "named_pose", "pose_names", "interpolate_poses", "mirror_pose", "as_pose"]
 
 JOINTS = ("pelvis", "left_hip", "right_hip", "spine1", "left_knee", "right_knee", "spine2", "left_ankle",
           "right_ankle", "spine3", "left_foot", "right_foot", "neck", "left_collar", "right_collar", "head",
@@ -98,6 +98,32 @@ def interpolate_poses(a: Pose, b: Pose, t: float) -> Pose:
     return Pose(slerp_rotvecs(a.rotvecs, b.rotvecs, t), f"{a.name or 'a'}->{b.name or 'b'}@{t:.3g}")
 
 
+def mirror_pose(pose: Pose) -> Pose:
+    """The mirror image of ``pose`` through the body's x = 0 plane: every left_* joint
+    takes its right_* twin's rotation mirrored and the other way round, and the joints
+    on the midline (pelvis, spine, neck, head) their own rotation mirrored. Mirroring
+    twice gives the pose back exactly (``_mirror`` only negates components)."""
+    if not isinstance(pose, Pose):
+        raise ValueError(f"mirror_pose: expected a Pose, got {type(pose).__name__}")
+    r = np.empty_like(pose.rotvecs)
+    for i, joint in enumerate(JOINTS):
+        twin = _twin(joint)
+        r[JOINTS.index(twin)] = _mirror(pose.rotvecs[i])
+    if pose.name.endswith("_mirrored"):
+        name = pose.name[:-len("_mirrored")]
+    else:
+        name = pose.name + "_mirrored" if pose.name else ""
+    return Pose(r, name)
+
+
+def _twin(joint: str) -> str:
+    """The joint on the other side (left_knee <-> right_knee); a midline joint is its own twin."""
+    for side, other in (("left_", "right_"), ("right_", "left_")):
+        if joint.startswith(side):
+            return other + joint[len(side):]
+    return joint
+
+
 # --- the library --------------------------------------------------------------
 
 def _rot(*steps) -> np.ndarray:
@@ -150,6 +176,22 @@ _LIBRARY: dict[str, dict] = {
         "right_knee": _rot(("x", 6)),
         "left_ankle": _rot(("x", -8)),
         "spine2": _rot(("y", 4)),
+    },
+    # Mid-swing of the gait cycle after "walking" (dwnb.drape.animate): the legs nearly
+    # together, the left (swing) leg's thigh a little forward and its knee bent so the
+    # foot clears the floor, the right (stance) leg almost straight, the arms passing
+    # the body. walking -> walking_passing -> mirror_pose(walking) -> its mirror -> walking.
+    "walking_passing": {
+        **_arms_down(-62),
+        "left_shoulder": _rot(("z", -62), ("y", -4)),
+        "right_shoulder": _mirror(_rot(("z", -60), ("y", 2))),
+        "left_elbow": _rot(("y", -16)),
+        "right_elbow": _mirror(_rot(("y", -14))),
+        "left_hip": _rot(("x", -10), ("z", 5)),
+        "right_hip": _mirror(_rot(("x", 2), ("z", 5))),
+        "left_knee": _rot(("x", 34)),
+        "right_knee": _rot(("x", 5)),
+        "left_ankle": _rot(("x", 6)),
     },
     # anny's linear blend skinning folds an elbow into itself past about 80 degrees of
     # flexion, so "arms_crossed" folds the forearms in front of the waist, hands meeting
