@@ -83,9 +83,21 @@ def repose(result: DrapeResult, pose: str | Pose, config: DrapeConfig = DrapeCon
     a Pose) with the garment on it, by simulation (the body a kinematic obstacle, as in
     drape's stage 5), then settles. Cheaper than draping again: nothing is placed,
     pre-passed or sewn. The report counts only this continuation's work."""
-    if result.rest_positions is None:
-        raise ValueError("repose: the result carries no rest shape (made by an older dwnb)")
     target_pose = named_pose_of(pose)
+    run = continue_run(result, config, progress, "repose")
+    if move_body(run, result.body.shape, target_pose):
+        settle(run)
+    weld_after_move(run)
+    return run.result(result.design_body, max_stitch_gap=result.report.max_stitch_gap)
+
+
+def continue_run(result: DrapeResult, config: DrapeConfig,
+                 progress: Callable[[str, int, int], object] | None = None, caller: str = "repose") -> DrapeRun:
+    """A DrapeRun that carries on from a finished drape: ``result``'s garments where they
+    ended, welded as they were, on its body, with a solver started over them (velocities
+    zero: a drape ends settled). ``repose`` and ``dwnb.drape.animate`` step it on."""
+    if result.rest_positions is None:
+        raise ValueError(f"{caller}: the result carries no rest shape (made by an older dwnb)")
     run = DrapeRun(BodyObstacle(result.body), config, progress)
     kinds = [garment_kind(g.pattern, float(g.vertices[:, 1].max()) / CM) for g in result.garments]
     run.outfit = Outfit.of(result.garments, kinds, offsets=result.offsets, faces=result.faces,
@@ -93,10 +105,7 @@ def repose(result: DrapeResult, pose: str | Pose, config: DrapeConfig = DrapeCon
     run.x = result.vertices
     run.weld = result.weld if result.weld is not None else weld_map(len(result.vertices), run.outfit.pairs)
     start_sewn_solver(run)
-    if move_body(run, result.body.shape, target_pose):
-        settle(run)
-    weld_after_move(run)
-    return run.result(result.design_body, max_stitch_gap=result.report.max_stitch_gap)
+    return run
 
 
 def named_pose_of(pose: str | Pose) -> Pose:

@@ -8,10 +8,14 @@ and hands the solver the cloth's skin carry with it. A step the solver cannot ta
 levels. ``settle`` then steps until the fastest vertex is slower than
 ``settle_speed``. With ``allow_partial_pose`` a step that cannot be taken ends the
 motion where it got (the notes say how far) instead of raising.
+
+Both the move and ``dwnb.drape.animate`` (a gait cycle) step the solver along a
+``PosePath`` (keyframe poses, slerped between) with ``follow_path``.
 """
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -23,7 +27,7 @@ from dwnb.core.cloth import StepFailed
 if TYPE_CHECKING:
     from dwnb.drape.run import DrapeRun
 
-__all__ = ["move_body", "settle"]
+__all__ = ["PosePath", "follow_path", "move_body", "settle"]
 
 
 def _solver_could_not_step(exc: BaseException) -> bool:
@@ -46,35 +50,71 @@ def move_body(run: DrapeRun, shape: Shape | SmplxShape | None, target_pose: Pose
         moves = target_pose is not None and not np.allclose(target_pose.rotvecs, start.pose.rotvecs)
         n_pose = max(1, math.ceil(config.pose_seconds / config.settings.dt)) if moves else 0
         # (the path is used only when it moves)
-        path = _PosePath(shape, start.pose, start.pose if target_pose is None else target_pose)
-        for k in range(1, n_pose + 1):
-            try:
-                _advance(run, path, (k - 1) / n_pose, k / n_pose, 0)
-            except Exception as exc:
-                if not (config.allow_partial_pose and _solver_could_not_step(exc)):
-                    raise
-                # the state after the last completed step goes with that step's body
-                run.notes.append(f"stopped {k - 1}/{n_pose} of the way to the target pose: {exc}")
-                return False
-            run.tick("pose", k, n_pose)
+        path = PosePath(shape, [start.pose, start.pose if target_pose is None else target_pose])
+        if not follow_path(run, path, n_pose, "pose", "the target pose"):
+            return False
         if run.pose_splits:
             run.notes.append(f"{run.pose_splits} pose steps were taken as two half steps")
     return True
 
 
-class _PosePath:
-    """The bodies between two poses of one shape (joint rotations slerped)."""
+def follow_path(run: DrapeRun, path: PosePath, n_steps: int, stage: str, goal: str,
+                on_step: Callable[[int], object] | None = None) -> bool:
+    """Steps ``run.solver`` with the body moving along ``path`` from t = 0 to 1 in
+    ``n_steps`` solver steps of config.settings.dt (each taken as half steps where the
+    solver cannot take it whole, ``_advance``), ticking progress as ``stage``; after
+    step k (1..n_steps) calls ``on_step(k)``. Returns False when, with
+    config.allow_partial_pose, a step the solver could not take ended the motion (the
+    notes say how far of the way to ``goal`` it got); other errors are raised."""
+    for k in range(1, n_steps + 1):
+        try:
+            _advance(run, path, (k - 1) / n_steps, k / n_steps, 0)
+        except Exception as exc:
+            if not (run.config.allow_partial_pose and _solver_could_not_step(exc)):
+                raise
+            # the state after the last completed step goes with that step's body
+            run.notes.append(f"stopped {k - 1}/{n_steps} of the way to {goal}: {exc}")
+            return False
+        if on_step is not None:
+            on_step(k)
+        run.tick(stage, k, n_steps)
+    return True
 
-    def __init__(self, shape: Shape | SmplxShape | None, start_pose: Pose, target_pose: Pose) -> None:
-        self.shape, self.start_pose, self.target_pose = shape, start_pose, target_pose
+
+class PosePath:
+    """The bodies of one shape along a sequence of keyframe poses: between two
+    consecutive keyframes every joint's rotation is slerped (``interpolate_poses``).
+
+    shape      the body's shape (None: the default body)
+    poses      two or more keyframe poses, the first at t = 0 and the last at t = 1
+    times      their t, increasing from 0 to 1 (default: evenly spaced)
+    """
+
+    def __init__(self, shape: Shape | SmplxShape | None, poses: Sequence[Pose],
+                 times: Sequence[float] | None = None) -> None:
+        if len(poses) < 2:
+            raise ValueError(f"PosePath: needs two or more keyframe poses, got {len(poses)}")
+        t = np.linspace(0.0, 1.0, len(poses)) if times is None else np.asarray(times, dtype=np.float64)
+        if t.shape != (len(poses),) or t[0] != 0.0 or t[-1] != 1.0 or np.any(np.diff(t) <= 0):
+            raise ValueError(f"PosePath.times: expected {len(poses)} increasing times from 0 to 1, got {t.tolist()}")
+        self.shape, self.poses, self.times = shape, list(poses), t
+
+    def pose_at(self, t: float) -> Pose:
+        """The pose at ``t`` in [0, 1]."""
+        from dwnb.body import interpolate_poses
+
+        i = int(np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(self.poses) - 2))
+        u = (t - self.times[i]) / (self.times[i + 1] - self.times[i])
+        return interpolate_poses(self.poses[i], self.poses[i + 1], float(np.clip(u, 0.0, 1.0)))
 
     def at(self, t: float) -> Body:
-        from dwnb.body import interpolate_poses, make_body
+        """The body at ``t`` in [0, 1]."""
+        from dwnb.body import make_body
 
-        return make_body(self.shape, interpolate_poses(self.start_pose, self.target_pose, t))
+        return make_body(self.shape, self.pose_at(t))
 
 
-def _advance(run: DrapeRun, path: _PosePath, t_from: float, t_to: float, depth: int) -> None:
+def _advance(run: DrapeRun, path: PosePath, t_from: float, t_to: float, depth: int) -> None:
     """One solver step from the pose at fraction t_from to t_to; a step the solver
     cannot take (the solver is left as it was) is taken as two half steps instead, down
     to config.max_pose_split levels."""

@@ -45,6 +45,7 @@ class DrapeRun:
     notes, seconds    what the report says and the seconds each stage took
     steps, newton_iterations, min_distance, max_strain, frames, pose_splits
                       what the solver steps did (``record``)
+    figures           every solver step's StepFigures, in order
     """
 
     # set by the phases: outfit and x by place_and_prepass (or repose), weld by sew_layers,
@@ -69,11 +70,13 @@ class DrapeRun:
         self.max_strain = 0.0
         self.pose_splits = 0
         self.frames: list[np.ndarray] = []
+        self.figures: list[StepFigures] = []
 
     def record(self, figures: StepFigures, x: np.ndarray) -> None:
         """One solver step taken: its figures counted, and ``x`` (the outfit's positions
         after it) kept as a frame with ``config.keep_frames``."""
         self.steps += 1
+        self.figures.append(figures)
         self.newton_iterations += figures.newton_iterations
         self.min_distance = min(self.min_distance, figures.min_distance)
         self.max_strain = max(self.max_strain, figures.max_strain)
