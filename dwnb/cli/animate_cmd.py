@@ -48,23 +48,20 @@ def run(args: argparse.Namespace) -> int:
     body = make_body(shape_for_height(default_model(), args.height)) if args.height else None
 
     start = time.perf_counter()
-    last = [start]
 
     def progress(stage, step, total):
-        now = time.perf_counter()
-        line = f"[{now - start:7.1f} s] {stage} {step}/{total}"
-        if stage == "gait":
-            line += f" ({now - last[0]:.2f} s)"
-        last[0] = now
-        print(line, file=sys.stderr, flush=True)
+        if stage != "gait":  # frames are told by on_frame, with their figures
+            print(f"[{time.perf_counter() - start:7.1f} s] {stage} {step}/{total}", file=sys.stderr, flush=True)
 
-    anim = animate_gait(pattern, body=body, seconds=seconds, config=config, progress=progress)
+    def on_frame(k, s, iterations, distance):
+        print(f"[{time.perf_counter() - start:7.1f} s] gait frame {k}: {s:.2f} s, {iterations} Newton iterations, "
+              f"min distance {distance * 1000:.3f} mm", file=sys.stderr, flush=True)
+
+    anim = animate_gait(pattern, body=body, seconds=seconds, config=config, progress=progress, on_frame=on_frame)
     size = anim.write_glb(args.out / "animation.glb")
     report = {"pattern": pattern.name, "spec": str(args.spec), "scale": args.scale, "max_edge_cm": args.max_edge,
               **anim.report()}
     (args.out / "report.json").write_text(json.dumps(report, indent=1, default=str) + "\n")
-    for k, (s, it, d) in enumerate(zip(anim.step_seconds, anim.newton_iterations, anim.min_distance), start=1):
-        print(f"frame {k:3d}  {s:6.2f} s  {it:4d} Newton iterations  min distance {d * 1000:.3f} mm")
     r = report
     print(f"{pattern.name}: {r['garment_vertices']} vertices, {r['simulated_frames']} frames at "
           f"{r['mean_seconds_per_frame']} s per frame, {int(anim.newton_iterations.sum())} Newton iterations, "

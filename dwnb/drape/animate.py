@@ -181,13 +181,16 @@ class _FramePath(PosePath):
 def animate_gait(pattern_or_garment: Pattern | Garment | list[Pattern | Garment] | tuple[Pattern | Garment, ...],
                  body: Body | None = None, seconds: float = 2.0,
                  config: DrapeConfig = DrapeConfig(), keyframes: Sequence[Pose] | None = None,
-                 progress: Callable[[str, int, int], object] | None = None) -> GaitAnimation:
+                 progress: Callable[[str, int, int], object] | None = None,
+                 on_frame: Callable[[int, float, int, float], object] | None = None) -> GaitAnimation:
     """Drapes a garment (a Pattern or a Garment; several in a list, as ``drape``) on ``body``'s shape (default: dwnb's
     default body) and simulates it through one gait cycle of ``seconds``: ``keyframes``
     (default ``gait_keyframes()``) and back to the first, frames at config.settings.dt.
 
     progress(stage, step, total) is called as it goes ('body check', the drape's 'sew',
     'pose', 'settle', then 'gait' once a frame); returning False cancels (DrapeCancelled).
+    on_frame(k, seconds, newton_iterations, min_distance) is called after each simulated
+    frame k (1..#frames - 1) with its figures, as ``GaitAnimation`` keeps them.
     Raises DrapeError when a frame's body crosses itself (before simulating) or a stage
     cannot finish, ValueError for bad input."""
     start = time.perf_counter()
@@ -209,11 +212,11 @@ def animate_gait(pattern_or_garment: Pattern | Garment | list[Pattern | Garment]
 
     draped = drape(pattern_or_garment, body=body, pose=poses[0], config=config, progress=progress)
     run = continue_run(draped, config, progress, "animate_gait")
-    return _simulate_cycle(run, path, n, check, draped, start)
+    return _simulate_cycle(run, path, n, check, draped, start, on_frame)
 
 
 def _simulate_cycle(run: DrapeRun, path: _FramePath, n: int, check: BodyCheck, draped: DrapeResult,
-                    start: float) -> GaitAnimation:
+                    start: float, on_frame: Callable[[int, float, int, float], object] | None) -> GaitAnimation:
     """Steps ``run`` along ``path`` in ``n`` frames, keeping each frame, and makes the GaitAnimation."""
     garment = [run.solver.positions.copy()]
     skin = [run.obstacle.vertices.copy()]
@@ -228,6 +231,9 @@ def _simulate_cycle(run: DrapeRun, path: _FramePath, n: int, check: BodyCheck, d
         figures_at.append(len(run.figures))
         garment.append(run.solver.positions.copy())
         skin.append(run.obstacle.vertices.copy())
+        if on_frame is not None:
+            fs = run.figures[figures_at[-2]:figures_at[-1]]
+            on_frame(k, seconds[-1], sum(f.newton_iterations for f in fs), min(f.min_distance for f in fs))
 
     completed = follow_path(run, path, n, "gait", "the end of the gait cycle", on_step)
     if run.pose_splits:
