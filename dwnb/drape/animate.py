@@ -183,9 +183,11 @@ def animate_gait(pattern_or_garment: Pattern | Garment | list[Pattern | Garment]
                  config: DrapeConfig = DrapeConfig(), keyframes: Sequence[Pose] | None = None,
                  progress: Callable[[str, int, int], object] | None = None,
                  on_frame: Callable[[int, float, int, float], object] | None = None) -> GaitAnimation:
-    """Drapes a garment (a Pattern or a Garment; several in a list, as ``drape``) on ``body``'s shape (default: dwnb's
-    default body) and simulates it through one gait cycle of ``seconds``: ``keyframes``
-    (default ``gait_keyframes()``) and back to the first, frames at config.settings.dt.
+    """Drapes a garment (a Pattern or a Garment; several in a list, as ``drape``) on
+    ``body``'s shape (default: dwnb's default body) and simulates it through one gait
+    cycle of ``seconds``: ``keyframes`` (default ``gait_keyframes()``) and back to the
+    first, evenly spaced, frames at config.settings.dt (the keyframes need not fall on
+    frames: with 50 frames the passing poses lie halfway between two).
 
     progress(stage, step, total) is called as it goes ('body check', the drape's 'sew',
     'pose', 'settle', then 'gait' once a frame); returning False cancels (DrapeCancelled).
