@@ -65,9 +65,10 @@ def test_cholmod_and_simplicial_ldlt_agree():
     a, sa, _, _ = drop(5, membrane="stvk", linear_solver="cholmod")
     b, sb, _, _ = drop(5, membrane="stvk", linear_solver="ldlt")
     assert all(abs(x.newton_iterations - y.newton_iterations) <= 1 for x, y in zip(sa, sb))
-    # two factorisations' round-off, carried through ~90 Newton iterations (1.2e-6 m
-    # measured), well inside the Newton tolerance (|p| < 4e-5 m per step)
-    assert np.allclose(a.positions, b.positions, rtol=0, atol=1e-5)
+    # two factorisations' round-off, carried through ~95 Newton iterations: 1.2e-6 m
+    # measured, 1.04e-5 m since the converged step is taken (one solver ends a step one
+    # iteration later, here the second), within the Newton tolerance (|p| < 4e-5 m per step)
+    assert np.allclose(a.positions, b.positions, rtol=0, atol=4e-5)
     c, sc, _, _ = drop(5, membrane="stvk", linear_solver="cholmod_simplicial")
     assert np.allclose(a.positions, c.positions, rtol=0, atol=1e-5)
 
