@@ -32,7 +32,8 @@ def main(argv=None) -> int:
     ap.add_argument("--settle-steps", type=int, default=10)
     ap.add_argument("--staged", action="store_true",
                     help="the previous solver's kinematic motion (CCD-limited stages) instead of inside Newton")
-    ap.add_argument("--no-pcg", action="store_true", help="a factorisation per Newton iteration (the previous linear solve)")
+    ap.add_argument("--pcg", action="store_true",
+                    help="reuse_factorization: PCG preconditioned by the last factorisation first (off by default)")
     ap.add_argument("--pcg-tolerance", type=float, default=None)
     ap.add_argument("--pcg-iterations", type=int, default=None)
     args = ap.parse_args(argv)
@@ -77,7 +78,7 @@ def main(argv=None) -> int:
         config = dwnb.DrapeConfig(max_edge=args.max_edge, max_settle_steps=args.settle_steps)
         config = dataclasses.replace(config, settings=dataclasses.replace(config.settings,
                                                                           kinematic_in_newton=not args.staged,
-                                                                          reuse_factorization=not args.no_pcg))
+                                                                          reuse_factorization=args.pcg))
         if args.pcg_tolerance is not None:
             config = dataclasses.replace(config, settings=dataclasses.replace(config.settings, pcg_tolerance=args.pcg_tolerance))
         if args.pcg_iterations is not None:
