@@ -96,3 +96,18 @@ def test_convert_to_neuraltailor_and_back(tmp_path, capsys):
                  "--out", str(tmp_path / "h.json")]) == 2
     assert "cannot be written as one quadratic Bezier" in capsys.readouterr().err
     assert not (tmp_path / "h.json").exists()
+
+
+def test_drape_refuses_a_pattern_far_too_small_at_once(tmp_path, capsys):
+    # the girth check runs before anything is meshed or simulated: exit 2, the figures,
+    # and no output folder
+    import dwnb
+
+    tee = dwnb.load_pattern(PACKAGE_PATTERNS / "neuraltailor/basic_tee/tee.json").scaled(0.6)
+    spec = tmp_path / "small_tee.json"
+    tee.save(spec)
+    out = tmp_path / "drape"
+    assert main(["drape", str(spec), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "too small for the body" in err and "would need scaling by" in err
+    assert not out.exists()
