@@ -106,7 +106,7 @@ class SolverSettings:
     # the exact intersection test (and the thickness check) at the start of every step: off by
     # default, since CCD keeps every step intersection-free from an intersection-free start
     # (checked at construction and set_state); drapes and dataset samples certify their end
-    # state with the exact test instead (docs/cloth.md, "Guarantees")
+    # state with the exact test instead (docs/cloth.md, "The solver", 1)
     check_intersections: bool = False
     # sparse Cholesky of the Newton system: "auto" (CHOLMOD supernodal when dwnb was built
     # with it and the BLAS is optimised, e.g. OpenBLAS, else Eigen's SimplicialLDLT), "ldlt",
@@ -116,7 +116,7 @@ class SolverSettings:
     # solve each Newton system by conjugate gradients preconditioned by the last factorisation
     # first, refactorising only when PCG misses pcg_tolerance (relative residual) in
     # pcg_max_iterations; off by default: in contact the barrier Hessians change too much
-    # between iterations for it to pay (docs/benchmarks.md, "Linear solve")
+    # between iterations for it to pay (docs/benchmarks.md, "Linear solve, tolerances ...")
     reuse_factorization: bool = False
     pcg_max_iterations: int = 12
     pcg_tolerance: float = 1e-4
