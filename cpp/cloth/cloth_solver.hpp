@@ -68,6 +68,7 @@ struct SolverSettings {
   bool reuse_factorization = false; // solve with PCG preconditioned by the last factorisation first; refactorise when it stalls (measured: no gain in contact, docs/benchmarks.md)
   int pcg_max_iterations = 12;      // PCG iterations before a refactorisation
   double pcg_tolerance = 1e-4;      // PCG's relative residual
+  int blas_threads = 1;             // OpenBLAS threads for CHOLMOD (0: as the process has it): one spins less
   bool exact_hessian_first = false; // try the unprojected Hessian first (PSD projection only when not PD): off, the cloth Hessian is rarely PD in contact
   // Kinematic motion inside Newton (IPC's treatment of scripted vertices,
   // kinematic_motion.cpp): kinematic vertices near the cloth become unknowns pulled to

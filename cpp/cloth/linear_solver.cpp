@@ -28,6 +28,18 @@ bool optimized_blas_loaded() {
   return found;
 }
 
+void set_blas_threads(int threads) {
+  // CHOLMOD calls the system libblas.so.3; with OpenBLAS its threads spin while they wait,
+  // and on the solver's supernodes (small, and beside TBB's assembly threads) one thread
+  // was faster: 2.4x less wall time on the sphere sweep (docs/benchmarks.md).
+  if (threads <= 0) return;
+  void *blas = dlopen("libblas.so.3", RTLD_LAZY | RTLD_NOLOAD);
+  if (!blas) return;
+  using SetThreads = void (*)(int);
+  if (auto f = reinterpret_cast<SetThreads>(dlsym(blas, "openblas_set_num_threads"))) f(threads);
+  dlclose(blas);
+}
+
 bool cholmod_available() {
 #ifdef DWNB_HAVE_CHOLMOD
   return true;
@@ -54,6 +66,8 @@ NewtonLinearSolver::NewtonLinearSolver(LinearSolverKind kind, LinearSolveOptions
   if ((kind_ == LinearSolverKind::Cholmod || kind_ == LinearSolverKind::CholmodSimplicial) && !cholmod_available()) {
     throw std::invalid_argument("linear_solver: CHOLMOD was not found when dwnb was built (install libsuitesparse-dev)");
   }
+  if (kind_ == LinearSolverKind::Cholmod || kind_ == LinearSolverKind::CholmodSimplicial)
+    set_blas_threads(options_.blas_threads);
 #ifdef DWNB_HAVE_CHOLMOD
   impl_->cholmod.cholmod().print = 0;  // "not positive definite" is an answer here, not a warning
   impl_->cholmod_simplicial.cholmod().print = 0;

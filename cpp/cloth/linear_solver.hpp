@@ -27,7 +27,11 @@ struct LinearSolveOptions {
   bool reuse_factorization = false; // PCG preconditioned by the last factorisation before refactorising
   int pcg_max_iterations = 12;      // PCG gives up (and the matrix is refactorised) after this many
   double pcg_tolerance = 1e-4;      // PCG's stop: |H x - rhs| <= this |rhs|
+  int blas_threads = 1;             // OpenBLAS threads CHOLMOD's BLAS may use (0: leave it as it is)
 };
+
+// Sets the threads of the OpenBLAS behind libblas.so.3 (what CHOLMOD calls), if it is OpenBLAS.
+void set_blas_threads(int threads);
 
 class NewtonLinearSolver {
  public:

@@ -83,6 +83,7 @@ void ClothSolver::newton(StepStats &st) {
     options.reuse_factorization = settings_.reuse_factorization;
     options.pcg_max_iterations = settings_.pcg_max_iterations;
     options.pcg_tolerance = settings_.pcg_tolerance;
+    options.blas_threads = settings_.blas_threads;
     solver = std::make_unique<NewtonLinearSolver>(settings_.linear_solver, options);
   }
   NewtonLinearSolver &linear = *solver;

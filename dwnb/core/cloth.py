@@ -120,6 +120,9 @@ class SolverSettings:
     reuse_factorization: bool = False
     pcg_max_iterations: int = 12
     pcg_tolerance: float = 1e-4
+    # OpenBLAS threads CHOLMOD's BLAS may use (0: as the process has it); one spins less beside
+    # the assembly's threads (docs/benchmarks.md)
+    blas_threads: int = 1
     exact_hessian_first: bool = False     # try the exact Hessian first (projection only when not PD); rarely PD for cloth in contact
     # Kinematic vertices near the cloth as unknowns of the Newton solve, pulled to their targets by an
     # augmented Lagrangian (IPC; docs/cloth.md, "Moving obstacles"); off: CCD-limited stages only

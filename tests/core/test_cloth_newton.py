@@ -145,3 +145,11 @@ def test_the_per_step_intersection_test_can_be_asked_for():
     b, sb, _, _ = drop(4)
     assert [x.newton_iterations for x in sa] == pytest.approx([y.newton_iterations for y in sb], abs=1)
     assert not has_intersections(a.positions, F, S)
+
+
+def test_blas_threads_is_checked_and_does_not_change_the_steps():
+    a, sa, _, _ = drop(3, blas_threads=1)
+    b, sb, _, _ = drop(3, blas_threads=0)  # as the process has it
+    assert [x.newton_iterations for x in sa] == pytest.approx([y.newton_iterations for y in sb], abs=1)
+    with pytest.raises(ValueError, match="blas_threads"):
+        drop(1, blas_threads=-1)
