@@ -27,7 +27,10 @@ def ipctk_check(folder: Path) -> bool | None:
         import trimesh
     except ImportError:
         return None
-    g = trimesh.load(folder / "garment.obj", process=True)  # merged at the welds / seams
+    g = trimesh.load(folder / "garment.obj", process=False)
+    # the welded seams' vertices, split in the OBJ by their panels' texture coordinates,
+    # merged by position (else ipctk sees the two panels' coincident edges as crossing)
+    g.merge_vertices(merge_tex=True, merge_norm=True)
     b = trimesh.load(folder / "body.obj", process=False)
     V = np.concatenate([g.vertices, b.vertices])
     F = np.concatenate([g.faces, b.faces + len(g.vertices)])
@@ -41,9 +44,16 @@ def main(argv=None) -> int:
     ap.add_argument("--only", nargs="*", default=None)
     ap.add_argument("--max-edge", type=float, default=2.0)
     ap.add_argument("--timeout", type=float, default=3600.0, help="s per drape")
+    ap.add_argument("--recheck", action="store_true", help="redo the ipctk check of the drapes already in OUT")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     log = args.out / "results.jsonl"
+    if args.recheck and log.exists():
+        rows = [json.loads(l) for l in log.read_text().splitlines()]
+        for r in rows:
+            if r["rc"] == 0:
+                r["ipctk_intersecting"] = ipctk_check(args.out / r["pattern"].replace("/", "__").removesuffix(".json"))
+        log.write_text("".join(json.dumps(r) + "\n" for r in rows))
     done = {json.loads(l)["pattern"] for l in log.read_text().splitlines()} if log.exists() else set()
     specs = sorted(p for p in args.patterns.rglob("*.json") if "template_spec" not in p.name)
     for spec in specs:
