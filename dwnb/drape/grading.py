@@ -66,6 +66,11 @@ class FitCheck:
     def fits(self) -> bool:
         return self.scale <= 1.0
 
+    @property
+    def grade(self) -> float:
+        """The uniform scale grading applies: ``scale`` rounded up to 1%, 1 when it fits."""
+        return 1.0 if self.fits else float(np.ceil(self.scale * 100) / 100)
+
     def describe(self) -> str:
         return (f"{self.garment_girth / CM:.0f} cm around at {self.height / CM:.0f} cm height ({self.region}) "
                 f"where the body is {self.body_girth / CM:.0f} cm")
@@ -135,11 +140,12 @@ def garment_girths(garment: Garment, heights: np.ndarray, offset_y: float = 0.0,
     y = garment.vertices[:, 1] + offset_y
     uv = garment.uv * CM
     out = np.zeros(len(heights))
-    outline = _outline_edges(garment) if closed_only else None
+    outline = _outline_edges(garment) if closed_only else {}
+    partners = _stitch_partners(garment) if closed_only else {}
     for k, h in enumerate(heights):
-        seg = _plane_cuts(y, F, uv, float(h))
-        if outline is not None and not _cuts_close(y, F, float(h), garment, outline):
+        if closed_only and not _cuts_close(y, F, float(h), garment, outline, partners):
             continue
+        seg = _plane_cuts(y, F, uv, float(h))
         out[k] = float(np.linalg.norm(seg[:, 0] - seg[:, 1], axis=1).sum())
     return out
 
@@ -154,14 +160,20 @@ def _outline_edges(garment: Garment) -> dict:
     return out
 
 
-def _cuts_close(y: np.ndarray, F: np.ndarray, h: float, garment: Garment, outline: dict) -> bool:
-    """Whether every end of the plane y = h's cuts through F lies on an outline edge that
-    is stitched to an edge the plane also crosses (so the loop goes on across the seam)."""
+def _stitch_partners(garment: Garment) -> dict:
+    """(panel name, edge id) -> the (panel name, edge id) of every edge stitched to it."""
     partners: dict = {}
     for s in garment.pattern.stitches:
         a, b = (s.a.panel, s.a.edge), (s.b.panel, s.b.edge)
         partners.setdefault(a, []).append(b)
         partners.setdefault(b, []).append(a)
+    return partners
+
+
+def _cuts_close(y: np.ndarray, F: np.ndarray, h: float, garment: Garment, outline: dict, partners: dict) -> bool:
+    """Whether every end of the plane y = h's cuts through F lies on an outline edge that
+    is stitched (``partners``) to an edge the plane also crosses (so the loop goes on
+    across the seam)."""
 
     def crossed(key) -> bool:
         ys = y[garment.edge_vertices[key]]
@@ -236,9 +248,7 @@ def fit_check(pattern: Pattern, body: Body, ease: float = 0.03, step: float = 0.
     g = garment if garment is not None else mesh_pattern(pattern, max_edge=4.0)
     offset, _ = placement_offset(pattern, g.vertices, body)
     y = g.vertices[:, 1] + offset[1]
-    V, _ = body.skin
-    # the heights the garment covers on the body, 2 cm in from its hems
-    # from the knees to below the armpits (above, the arms join the torso and the
+    # the heights the garment covers on the body: from the knees to below the armpits (above, the arms join the torso and the
     # garment narrows into shoulder seams and collars), 2 cm in from the hems
     armpit = min(body.joint("left_shoulder")[1], body.joint("right_shoulder")[1]) - 0.15
     knee = max(body.joint("left_knee")[1], body.joint("right_knee")[1])
@@ -271,8 +281,7 @@ def grade_to_fit(pattern: Pattern, body: Body, ease: float = 0.03, max_scale: fl
         raise DrapeError(f"{pattern.name!r} is too small for the body: {check.describe()}; it would need "
                          f"scaling by {check.scale:.2f} (more than {max_scale:g}); cut it larger or drape it on a "
                          "smaller body")
-    scale = float(np.ceil(check.scale * 100) / 100)
-    graded = pattern.scaled(scale)
+    graded = pattern.scaled(check.grade)
     graded.name = pattern.name
     return graded, check
 
@@ -286,6 +295,5 @@ def size_to_body(pattern: Pattern, body: Body, ease: float = 0.03, max_scale: fl
     from dwnb.drape.sizing import fit_waistbands
 
     graded, check = grade_to_fit(pattern, body, ease, max_scale)
-    scale = 1.0 if check.fits else float(np.ceil(check.scale * 100) / 100)
     out, band = fit_waistbands(graded, body)
-    return out, {"fit_check": check.to_dict(), "scale": scale, "waistband_factor": round(band, 4)}
+    return out, {"fit_check": check.to_dict(), "scale": check.grade, "waistband_factor": round(band, 4)}
