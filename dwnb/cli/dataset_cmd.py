@@ -1,4 +1,4 @@
-"""`dwnb dataset generate|stats`: make and inspect training data."""
+"""`dwnb dataset generate|stats|show`: make and inspect training data."""
 from __future__ import annotations
 
 import argparse
@@ -33,6 +33,14 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     s.add_argument("dir", type=Path)
     s.add_argument("--json", action="store_true", help="print the statistics as JSON")
     s.set_defaults(func=run_stats)
+    v = psub.add_parser("show", help="a contact sheet of random finished samples' views, captioned")
+    v.add_argument("dir", type=Path)
+    v.add_argument("--n", type=int, default=24, help="views on the sheet")
+    v.add_argument("--seed", type=int, default=0, help="picks the samples and views")
+    v.add_argument("--out", type=Path, default=Path("sheet.png"), help="the image to write (.png or .jpg)")
+    v.add_argument("--split", default=None, choices=("train", "val", "test"), help="only this split's samples")
+    v.add_argument("--masks", action="store_true", help="draw the garments' outlines over the views")
+    v.set_defaults(func=run_show)
 
 
 def run_generate(args: argparse.Namespace) -> int:
@@ -69,4 +77,11 @@ def run_stats(args: argparse.Namespace) -> int:
         print(f"  {c:22s} {counts}  {stats['seconds_per_sample'][c]:.2f} s/sample  design rejections {rej}")
     if stats["failures"]:
         print(f"  {len(stats['failures'])} failed samples (see failures.jsonl)")
+    return 0
+
+
+def run_show(args: argparse.Namespace) -> int:
+    from dwnb.dataset.contact import save_contact_sheet
+
+    print(save_contact_sheet(args.dir, args.out, n=args.n, seed=args.seed, split=args.split, masks=args.masks))
     return 0
