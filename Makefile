@@ -13,8 +13,14 @@ DEMO_OUT := out/demo
 DEMO_PATTERN := dwnb/data/patterns/garmentcode/shirt_mean_specification.json
 DEMO_IMAGE := dwnb/data/demo/person.png
 PYTEST_ARGS ?=
+# make data: the default training set (docs/dataset.md), outside the work tree
+DATA_OUT ?= $(HOME)/dwnb-data/train
+DATA_N ?= 125
+DATA_SEED ?= 0
+DATA_WORKERS ?= 1
+DATA_RAY ?=
 
-.PHONY: all sysdeps venv install build test typecheck demo bench clean
+.PHONY: all sysdeps venv install build test typecheck demo bench clean data
 
 all: install
 
@@ -64,6 +70,14 @@ test: install browser
 	$(PY) -m mypy
 	$(PY) -m pytest -q $(PYTEST_ARGS)
 	$(PY) -m pytest -q --nbmake --nbmake-timeout=900 notebooks
+
+# The default training set: DATA_N designs of each of the 12 classes (125: 1,500 designs,
+# about 30,000 photos), from DATA_SEED, resumable (run it again to go on), on DATA_WORKERS
+# local processes at low priority or on Ray (DATA_RAY=auto or an address).
+data: install
+	nice -n 10 $(VENV)/bin/dwnb dataset generate --worker draped --classes all --n $(DATA_N) --poses 4 --views 5 \
+	  --seed $(DATA_SEED) --out $(DATA_OUT) --workers $(DATA_WORKERS) $(if $(DATA_RAY),--ray $(DATA_RAY))
+	$(VENV)/bin/dwnb dataset stats $(DATA_OUT)
 
 typecheck: install
 	$(PY) -m mypy

@@ -19,6 +19,8 @@ import time
 from collections import Counter
 from pathlib import Path
 
+from dwnb.dataset.layout import view_garment_mask
+
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -68,7 +70,7 @@ def _queries(root: Path, split: str, views: int, segment: bool):
                 s = seg_fn(photo, pose)
                 mask = s.upper if s.split else s.garment
             else:
-                mask = np.asarray(Image.open(folder / view["mask"])) == 255
+                mask = view_garment_mask(folder, meta, view)
             c = canon(photo, pose=pose)
             cmask = warp_mask(mask, c)
             yield meta, PredictInput(canonical=c.image, canonical_mask=cmask,

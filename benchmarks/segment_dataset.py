@@ -16,6 +16,8 @@ import json
 import sys
 from pathlib import Path
 
+from dwnb.dataset.layout import view_garment_mask
+
 import numpy as np
 
 
@@ -50,7 +52,7 @@ def main(argv=None) -> int:
             if n >= args.max:
                 break
             photo = np.asarray(Image.open(folder / view["image"]).convert("RGB"))
-            true = np.asarray(Image.open(folder / view["mask"])) == 255
+            true = view_garment_mask(folder, meta, view)
             try:
                 pose = estimate_pose(photo)
             except ValueError:

@@ -14,7 +14,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     g = psub.add_parser("generate", help="sample designs of the 12 garment classes and make their files")
     g.add_argument("--classes", default="all", help="'all' or a comma-separated list of classes")
     g.add_argument("--n", type=int, default=10, help="designs per class")
-    g.add_argument("--views", type=int, default=1, help="images per design")
+    g.add_argument("--views", type=int, default=5, help="photos per pose (draped worker; the pattern worker makes none)")
+    g.add_argument("--poses", type=int, default=None, help="poses per design beside the T-pose drape (draped worker, "
+                   "default 4)")
+    g.add_argument("--outfit-share", type=float, default=None,
+                   help="fraction of samples worn as outfits (draped worker, default 0.5)")
     g.add_argument("--out", type=Path, required=True, metavar="DIR")
     g.add_argument("--seed", type=int, default=0)
     g.add_argument("--ray", default=None, metavar="auto|ADDRESS",
@@ -25,9 +29,12 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
                    help="also redo samples an earlier run recorded as failed (skipped by default)")
     g.add_argument("--worker", default="pattern", choices=("pattern", "draped"),
                    help="what each sample holds: pattern (design, drawing, flat mesh) or draped (also the drape "
-                        "on a random body, its canonical view and --views rendered views; minutes per sample)")
-    g.add_argument("--max-edge", type=float, default=2.0, metavar="CM")
-    g.add_argument("--image-size", type=int, default=256, metavar="PX", help="rendered image side (draped worker)")
+                        "of the design, or an outfit around it, on a random body, its canonical views, --poses poses "
+                        "and --views photos of each; about a minute per sample)")
+    g.add_argument("--max-edge", type=float, default=None, metavar="CM",
+                   help="mesh size (default: 2 for the pattern worker, 6 for the draped one)")
+    g.add_argument("--image-size", type=int, default=None, metavar="PX",
+                   help="photo height (draped worker, default 256)")
     g.set_defaults(func=run_generate)
     s = psub.add_parser("stats", help="counts per class and split, failures and timings")
     s.add_argument("dir", type=Path)
@@ -55,13 +62,20 @@ def run_generate(args: argparse.Namespace) -> int:
 
     report = generate(args.out, classes=classes, n=args.n, views=args.views, seed=args.seed, workers=args.workers,
                       pool=args.ray, retries=args.retries, worker=args.worker,
-                      settings={"max_edge": args.max_edge, "image_size": args.image_size}, progress=progress,
+                      settings=_settings(args), progress=progress,
                       retry_failed=args.retry_failed)
     print(f"{args.out}: made {report.made}, skipped {report.skipped} (done or failed before), failed {len(report.failed)}, "
           f"retries {report.retried}, {report.seconds:.1f} s")
     for sid, err in report.failed.items():
         print(f"  failed {sid}: {err}", file=sys.stderr)
     return 1 if report.failed else 0
+
+
+def _settings(args: argparse.Namespace) -> dict:
+    """The worker settings given on the command line (the rest keep the worker's defaults)."""
+    given = {"max_edge": args.max_edge, "image_size": args.image_size, "poses": args.poses,
+             "outfit_share": args.outfit_share}
+    return {k: v for k, v in given.items() if v is not None}
 
 
 def run_stats(args: argparse.Namespace) -> int:

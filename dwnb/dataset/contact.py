@@ -93,7 +93,8 @@ def _pick(root: Path, n: int, seed: int, split: str | None) -> list[Tile]:
         where = f" in split {split!r}" if split is not None else ""
         raise ValueError(f"{root}: no finished samples{where} (index.jsonl lists none with a DONE file)")
     rng = np.random.default_rng(seed)
-    first, rest = [], []
+    first: list = []
+    rest: list = []
     for k in rng.permutation(len(rows)):
         folder = root / rows[k]["path"]
         try:
@@ -158,10 +159,10 @@ def _cell(tile: Tile, masks: bool, cell: tuple[int, int], font):
     if image is not None:
         scale = min(w / image.width, h / image.height)
         size = (max(1, round(image.width * scale)), max(1, round(image.height * scale)))
-        shown = np.asarray(image.resize(size, Image.BILINEAR)).copy()
+        shown = np.asarray(image.resize(size, Image.Resampling.BILINEAR)).copy()
         if masks and tile.labels is not None and tile.labels.is_file():
             with Image.open(tile.labels) as lab:
-                labels = np.asarray(lab.convert("L").resize(size, Image.NEAREST))
+                labels = np.asarray(lab.convert("L").resize(size, Image.Resampling.NEAREST))
             for k, (_, value) in enumerate(tile.garments):
                 shown[_outline(labels == value)] = _OUTLINES[k % len(_OUTLINES)]
         out.paste(Image.fromarray(shown), ((w - size[0]) // 2, (h - size[1]) // 2))

@@ -271,6 +271,7 @@ def _fit(R, fpx, width, height, f: Framing, top: _Edge, bottom: _Edge, subject: 
         scale, u_centre = new_scale, u_centre + du
         if moved < 0.05:
             break
+    assert C is not None  # the loop runs at least once
     return C
 
 
@@ -285,7 +286,9 @@ def _promise(f: Framing, marks: dict, top: _Edge, bottom: _Edge) -> tuple[tuple,
     the body, the parts to fit in, and everything in for a whole framing."""
     if f.whole:
         return PARTS, (), ()
-    inside, above, below = list(f.fit), [], []
+    inside: list = list(f.fit)
+    above: list = []
+    below: list = []
     lo, hi = bottom.proxy[1] - 1e-9, top.proxy[1] + 1e-9
     for name in top.names + bottom.names:
         if name in _LANDMARK_PART:

@@ -62,7 +62,7 @@ FRAMINGS = {f.name: f for f in (
 
 # Viewing directions: azimuth magnitude ranges in degrees (either side of the front,
 # or of the back), and how often each is drawn.
-DIRECTIONS = {
+DIRECTIONS: dict[str, dict] = {
     "front": {"azimuth": (0, 20), "weight": 0.45},
     "three_quarter": {"azimuth": (25, 60), "weight": 0.30},
     "side": {"azimuth": (75, 105), "weight": 0.10},

@@ -24,9 +24,10 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 __all__ = ["SampleSpec", "split_of", "sample_dir", "read_manifest", "write_json", "read_index", "SPLITS",
-           "LAYOUT_VERSION"]
+           "LAYOUT_VERSION", "view_garment_mask", "view_pose", "primary_label"]
 
-LAYOUT_VERSION = 1
+# 2: outfits, several poses per design, photos as JPEG with label maps (dwnb.dataset.draped)
+LAYOUT_VERSION = 2
 SPLITS = (("train", 0.7), ("val", 0.2), ("test", 0.1))
 
 
@@ -103,3 +104,33 @@ def read_index(root: str | Path) -> list[dict]:
             seen.add(row.get("sample_id"))
             unique.append(row)
     return unique[::-1]
+
+
+def primary_label(meta: dict) -> int:
+    """The label-map value of the sample's own garment (the spec's class)."""
+    for g in meta.get("garments", []):
+        if g.get("primary"):
+            return int(g["label"])
+    raise ValueError(f"sample {meta.get('sample_id')}: no primary garment in meta.json")
+
+
+def view_garment_mask(folder: str | Path, meta: dict, view: dict, label: int | None = None):
+    """(H, W) bool mask of one garment in a view: ``label`` (default: the sample's own
+    garment) in the view's label map, or, in layout-1 samples, the 255 of its mask PNG."""
+    import numpy as np
+    from PIL import Image
+
+    folder = Path(folder)
+    if "labels" in view:
+        return np.asarray(Image.open(folder / view["labels"])) == (primary_label(meta) if label is None else label)
+    return np.asarray(Image.open(folder / view["mask"])) == 255
+
+
+def view_pose(meta: dict, view: dict):
+    """The body Pose a view shows (a library name in layout 1, rotations in layout 2)."""
+    from dwnb.body import Pose, named_pose
+
+    if "pose" in view and isinstance(view["pose"], int):
+        p = next(p for p in meta["poses"] if p["index"] == view["pose"])
+        return Pose(p["rotvecs"], name=p["name"])
+    return named_pose(meta["body"]["pose"])

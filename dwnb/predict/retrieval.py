@@ -233,6 +233,7 @@ def build_index(dataset_dir: str | Path, split: str = "train", progress: Callabl
 
     from dwnb.body import Shape, make_body, measure, named_pose
     from dwnb.dataset.generate import finished_samples
+    from dwnb.dataset.layout import view_garment_mask, view_pose
 
     root = Path(dataset_dir)
     rows = [r for r in finished_samples(root) if r.get("split") == split]
@@ -256,11 +257,11 @@ def build_index(dataset_dir: str | Path, split: str = "train", progress: Callabl
         c_rgb.append(a)
         c_mask.append(b)
         c_sk.append(skeleton_features(cmask, landmarks_from_body(t_body, cam)))
-        posed = make_body(shape, named_pose(meta["body"]["pose"]))
         vr, vm, vs, ok = [], [], [], []
         for view in meta.get("views", [])[:max_views]:
+            posed = make_body(shape, view_pose(meta, view))
             img = np.asarray(Image.open(folder / view["image"]).convert("RGB"))
-            vmask = np.asarray(Image.open(folder / view["mask"])) == 255
+            vmask = view_garment_mask(folder, meta, view)
             a, b = emb.pair(img, vmask)
             vr.append(a)
             vm.append(b)

@@ -78,3 +78,28 @@ def test_outfit_rules():
         outfit_classes("cape", rng)
     with pytest.raises(ValueError, match="outfit_share"):
         outfit_classes("tee", rng, 1.5)
+
+
+def test_view_readers_handle_both_layouts(tmp_path):
+    from PIL import Image
+
+    from dwnb.dataset.layout import primary_label, view_garment_mask, view_pose
+
+    labels = np.zeros((4, 6), np.uint8)
+    labels[1, 2], labels[2, 3] = 2, 3
+    Image.fromarray(labels, "L").save(tmp_path / "v_labels.png")
+    meta2 = {"garments": [{"label": 2, "primary": False}, {"label": 3, "primary": True}],
+             "poses": [{"index": 0, "name": "arms_down", "rotvecs": named_pose("arms_down").rotvecs.tolist()}]}
+    view2 = {"labels": "v_labels.png", "pose": 0}
+    assert primary_label(meta2) == 3
+    assert view_garment_mask(tmp_path, meta2, view2).sum() == 1 and view_garment_mask(tmp_path, meta2, view2)[2, 3]
+    assert view_garment_mask(tmp_path, meta2, view2, label=2)[1, 2]
+    assert np.allclose(view_pose(meta2, view2).rotvecs, named_pose("arms_down").rotvecs)
+    mask = np.where(labels > 0, 255, 128).astype(np.uint8)
+    Image.fromarray(mask, "L").save(tmp_path / "v_mask.png")
+    meta1 = {"body": {"pose": "walking"}}
+    view1 = {"mask": "v_mask.png"}
+    assert view_garment_mask(tmp_path, meta1, view1).sum() == 2
+    assert view_pose(meta1, view1).name == "walking"
+    with pytest.raises(ValueError, match="no primary"):
+        primary_label({"garments": [{"label": 2}]})
