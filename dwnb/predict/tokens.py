@@ -367,11 +367,15 @@ class PatternTokenizer:
                 repairs.append(f"panel {p['name']!r}: dropped (fewer than 3 edges)")
                 continue
             V = np.array([pts[i] for i in keep])
-            curves = []
+            curves: list[Straight | QuadraticBezier] = []
             for j, i in enumerate(keep):
                 c = controls[i]
                 p0, p1 = V[j], V[(j + 1) % len(keep)]
-                curves.append(Straight() if c is None else QuadraticBezier(tuple(float(x) for x in abs_to_rel(p0, p1, c))))
+                if c is None:
+                    curves.append(Straight())
+                else:
+                    rx, ry = abs_to_rel(p0, p1, c)
+                    curves.append(QuadraticBezier((float(rx), float(ry))))
             panel = Panel(p["name"], V, [Edge(j, (j + 1) % len(keep), curves[j]) for j in range(len(keep))],
                           rotation=np.array(p["rotation"]), translation=np.array(p["translation"]))
             crossings = outline_self_intersections(panel)
