@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dwnb.body import Body
+from dwnb.body import Body, Shape
 from dwnb.body.estimate import COCO_FROM_MEDIAPIPE, LANDMARK_NAMES, PoseEstimate
 from dwnb.core.camera import Camera
 
@@ -88,7 +88,8 @@ def pose_tokens(pose: PoseEstimate, body: Body | None) -> np.ndarray:
     out[0] = np.c_[uv, vis].ravel()
     if body is not None:
         r = np.asarray(body.pose.rotvecs, np.float32).ravel()
-        s = np.asarray(body.shape.as_array(), np.float32).ravel()
+        # anny's phenotypes (an SMPL-X body's betas are not comparable: left at zero)
+        s = np.asarray(body.shape.as_array(), np.float32).ravel() if isinstance(body.shape, Shape) else np.zeros(0)
         out[1, :len(r)] = r
         out[2, :len(s)] = s
     return out
