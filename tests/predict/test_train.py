@@ -1,0 +1,72 @@
+"""The training cache and `dwnb train` end to end on a tiny dataset: cache built and
+resumed, a tiny model trained, resumed, saved as safetensors and loaded back."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from dwnb.dataset import generate
+from dwnb.dataset.layout import split_of
+
+SEED = 6  # skirt design 0 in train, sleeveless tee design 0 in val (asserted below)
+COARSE = {"max_edge": 10.0, "image_size": 96, "supersample": 1, "max_settle_steps": 2, "pose_seconds": 0.3,
+          "poses": 1, "outfit_share": 0.0}
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory):
+    assert split_of("skirt_2_panels", 0, SEED) == "train" and split_of("tee_sleeveless", 0, SEED) == "val"
+    root = tmp_path_factory.mktemp("train_data")
+    report = generate(root, classes=["skirt_2_panels", "tee_sleeveless"], n=1, views=2, seed=SEED, workers=2,
+                      retries=1, worker="draped", settings=COARSE)
+    assert report.made == 2, report.failed
+    return root
+
+
+def test_cache_holds_one_example_per_view_and_garment_and_resumes(data, tmp_path):
+    from dwnb.predict.cache import FEATURES, build_cache, load_cache
+
+    first = build_cache(data, tmp_path / "cache", limit=1, shard_size=1)
+    # one example per view where the garment shows (a small-in-frame view may show too few pixels)
+    assert first["samples"] == 1 and 1 <= first["examples"] <= 2
+    rest = build_cache(data, tmp_path / "cache", shard_size=1)
+    assert rest["samples"] == 1  # the first sample was not redone
+    arrays, rows = load_cache(tmp_path / "cache")
+    n = first["examples"] + rest["examples"]
+    assert len(rows) == n and {r["split"] for r in rows} == {"train", "val"}
+    assert arrays["photo"].shape == (n, 49, FEATURES + 1) and arrays["pose"].shape == (n, 3, 99)
+    cov = arrays["photo"][..., -1].astype(np.float32)
+    assert (cov >= 0).all() and (cov <= 1).all() and cov.sum(1).min() > 0  # the mask coverage token
+    from dwnb.predict.tokens import PatternTokenizer
+
+    tok = PatternTokenizer()
+    for r, seq in zip(rows, arrays["tokens"]):
+        d = tok.decode(seq[seq != 0].tolist())
+        assert d.garment_class == r["class"] and not d.repairs
+    with pytest.raises(ValueError, match="not a training cache"):
+        load_cache(tmp_path)
+
+
+def test_dwnb_train_trains_resumes_and_ships_safetensors(data, tmp_path, capsys):
+    from dwnb.cli import main
+    from dwnb.predict.train import load_model
+
+    out = tmp_path / "model"
+    args = ["train", "--data", str(data), "--cache", str(tmp_path / "c"), "--out", str(out), "--config", "tiny",
+            "--steps", "20", "--val-every", "10", "--batch-size", "2"]
+    assert main(args) == 0
+    lines = [json.loads(l) for l in (out / "metrics.jsonl").read_text().splitlines()]
+    assert [m["step"] for m in lines] == [10, 20]
+    assert {"panel_accuracy", "edge_accuracy", "shape_l2", "class_accuracy", "val_loss"} <= set(lines[-1])
+    for name in ("model.safetensors", "config.json", "state.pt", "MODEL_CARD.md"):
+        assert (out / name).is_file()
+    assert main(args[:-6] + ["--steps", "30", "--val-every", "10", "--batch-size", "2", "--no-cache-update"]) == 0
+    err = capsys.readouterr().err
+    assert "resuming at step 20" in err
+    assert [json.loads(l)["step"] for l in (out / "metrics.jsonl").read_text().splitlines()] == [10, 20, 30]
+    model = load_model(out)
+    assert not model.training and model.config.width == 32
+    with pytest.raises(ValueError, match="not a dwnb model"):
+        load_model(tmp_path)
