@@ -239,40 +239,16 @@ class _Clock:
         self.cpu[stage] = time.process_time() - self.c
 
 
-def draped_worker(spec: SampleSpec, folder: Path) -> dict:
-    from PIL import Image
-
+def _drape_stage(spec: SampleSpec, folder: Path, shape, classes: list[str], primary: int, config,
+                 max_edge: float) -> dict:
+    """1. The T-pose drape of the outfit (or, where its layers cannot be sewn together,
+    of the spec's garment alone), its garments in the drape's layer order, the sized
+    patterns saved. Returns the stage's results by name."""
     from dwnb.body import make_body, named_pose
-    from dwnb.canonicalise import CANONICAL_BACKGROUND, canonical_camera
-    from dwnb.core.render import RenderMesh, render
-    from dwnb.dataset import looks, photo
-    from dwnb.dataset.appearance import body_look, random_lights
-    from dwnb.dataset.framing import random_framing
-    from dwnb.dataset.landmarks import keypoints_2d
-    from dwnb.dataset.layout import write_json
-    from dwnb.dataset.poses import reach_order, sample_poses
-    from dwnb.drape import DrapeError
     from dwnb.mesh.garment import mesh_pattern
+    from dwnb.pattern.export_svg import save_svg
 
-    # the worker's mesh size for the flat mesh too (the pattern worker's default is finer)
-    spec = dataclasses.replace(spec, settings={"max_edge": DEFAULTS["max_edge"], **spec.settings})
-    meta = pattern_worker(spec, folder)
-    s = spec.settings
-    size = _setting(s, "image_size")
-    supersample = _setting(s, "supersample")
-    max_edge = _setting(s, "max_edge")
-    config = _drape_config(s)
-    rng = np.random.default_rng([spec.seed, list(TEMPLATE_CLASSES).index(spec.garment_class), spec.index, 1])
-    shape = random_shape(rng)
-    classes, primary = outfit_classes(spec.garment_class, np.random.default_rng(
-        [spec.seed, list(TEMPLATE_CLASSES).index(spec.garment_class), spec.index, 2]), _setting(s, "outfit_share"))
     kinds = [kind_of_class(c) for c in classes]
-    times: dict[str, float] = {}
-    cpu: dict[str, float] = {}
-    clock = _Clock(times, cpu)
-
-    # --- 1. the T-pose drape of the outfit --------------------------------------------
-    clock.start()
     patterns = _outfit_patterns(spec, folder, classes, primary)
     t_body = make_body(shape, named_pose("t_pose"))
     outfit_error = None
@@ -295,41 +271,49 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
     classes, kinds = [classes[i] for i in perm], [kinds[i] for i in perm]
     sized, sizing = [sized[i] for i in perm], [sizing[i] for i in perm]
     primary = perm.index(primary)
-    clock.stop("drape_tpose")
     rep = draped.report
     if rep.intersecting_pairs or not rep.on_body:
         raise RuntimeError(f"drape in T-pose: intersecting={rep.intersecting_pairs}, on_body={rep.on_body}")
-    # the patterns as they were sewn (sized) are the sample's: garment i in pattern file i
+    # the patterns as they were sewn (sized) are the sample's: the spec's own in pattern.json
     pattern_files = ["pattern.json"] + [f"pattern_{k}.json" for k in range(1, len(classes))]
     order = [primary] + [i for i in range(len(classes)) if i != primary]  # file slot -> layer index
-    from dwnb.pattern.export_svg import save_svg
-
     for slot, i in enumerate(order):
         sized[i].save(folder / pattern_files[slot])
         save_svg(sized[i], folder / pattern_files[slot].replace(".json", ".svg"))
     primary_garment = mesh_pattern(sized[primary], max_edge=max_edge)
     primary_garment.export(folder / "garment_flat.obj")
     (folder / "garment_flat.stitches.json").write_text(json.dumps(primary_garment.stitches_json()) + "\n")
+    return {"draped": draped, "t_body": t_body, "classes": classes, "kinds": kinds, "primary": primary,
+            "sizing": sizing, "failed_sizes": failed_sizes, "outfit_error": outfit_error,
+            "pattern_files": pattern_files, "order": order}
 
-    # --- 2. looks: a fabric per garment, the body's skin, hair, shoes --------------------
-    clock.start()
+
+def _looks_stage(folder: Path, rng: np.random.Generator, d: dict, size: int, supersample: int) -> dict:
+    """2. A fabric per garment, the body's skin and underclothes, each garment's texture,
+    T-pose OBJ and canonical view (alone on the T-pose body)."""
+    from PIL import Image
+
+    from dwnb.canonicalise import CANONICAL_BACKGROUND, canonical_camera
+    from dwnb.core.render import RenderMesh, render
+    from dwnb.dataset import looks
+    from dwnb.dataset.appearance import body_look
+
+    draped, t_body, kinds = d["draped"], d["t_body"], d["kinds"]
     fabrics = [looks.fabric(rng, g) for g in draped.garments]
     body_kind = "full" if "full" in kinds else "upper" if set(kinds) == {"upper"} else \
         "lower" if set(kinds) == {"lower"} else "full"
     t_colours, body_desc = body_look(rng, t_body, body_kind)
     garments_meta: list[dict] = []
-    for slot, i in enumerate(order):
+    for slot, i in enumerate(d["order"]):
         g = draped.garments[i]
         Image.fromarray(fabrics[i].albedo, "RGB").save(folder / f"texture_{i}.png")
         _export_draped(g, draped.garment_vertices(i), folder / f"garment_{i}_tpose.obj")
-        garments_meta.append({"class": classes[i], "kind": kinds[i], "layer": i, "label": 2 + i,
-                              "pattern": pattern_files[slot], "primary": i == primary,
+        garments_meta.append({"class": d["classes"][i], "kind": kinds[i], "layer": i, "label": 2 + i,
+                              "pattern": d["pattern_files"][slot], "primary": i == d["primary"],
                               "tpose_obj": f"garment_{i}_tpose.obj", "texture": f"texture_{i}.png",
-                              "fabric": fabrics[i].description, "sizing": sizing[i],
+                              "fabric": fabrics[i].description, "sizing": d["sizing"][i],
                               "vertices": g.num_vertices})
     garments_meta.sort(key=lambda m: m["layer"])
-
-    # canonical views: each garment alone on the T-pose body
     cam = canonical_camera(t_body, size=size)
     bg = tuple(c / 255 for c in CANONICAL_BACKGROUND)
     for i, g in enumerate(draped.garments):
@@ -339,17 +323,24 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
         Image.fromarray(res.rgb, "RGB").save(folder / f"canonical_{i}.png")
         _mask_png(folder / f"canonical_{i}_mask.png", res.object_id, 1)
         garments_meta[i]["canonical"] = {"image": f"canonical_{i}.png", "mask": f"canonical_{i}_mask.png"}
-        if i == primary:
+        if i == d["primary"]:
             Image.fromarray(res.rgb, "RGB").save(folder / "canonical.png")
             _mask_png(folder / "canonical_mask.png", res.object_id, 1)
-    clock.stop("looks_and_canonical")
+    return {"fabrics": fabrics, "t_colours": t_colours, "body_desc": body_desc, "garments": garments_meta,
+            "canonical_camera": cam}
 
-    # --- 3. poses: each from the nearest one already reached --------------------------
-    clock.start()
+
+def _poses_stage(rng: np.random.Generator, s: dict, shape, d: dict, config) -> tuple[list, dict, list[dict]]:
+    """3. P poses, each reached from the nearest one already reached (or from the T-pose
+    drape where that fails). Returns (poses, reached index -> DrapeResult, pose records)."""
+    from dwnb.dataset.poses import reach_order, sample_poses
+    from dwnb.drape import DrapeError
+
+    draped = d["draped"]
     poses = sample_poses(rng, _setting(s, "poses"), shape)
     reached: dict[int, DrapeResult] = {}
     pose_meta: list[dict] = []
-    for target, source in reach_order(t_body.pose, poses):
+    for target, source in reach_order(d["t_body"].pose, poses):
         start = draped if source < 0 or source not in reached else reached[source]
         tp = time.perf_counter()
         try:
@@ -367,90 +358,139 @@ def draped_worker(spec: SampleSpec, folder: Path) -> dict:
         pose_meta.append({"index": target, "name": poses[target].name, "made_by": how,
                           "rotvecs": np.round(poses[target].rotvecs, 5).tolist(),
                           "seconds": round(time.perf_counter() - tp, 3), "report": out.report.to_dict()})
-    clock.stop("poses")
     if not reached:
         raise RuntimeError("no pose could be reached: " + "; ".join(p.get("error", "") for p in pose_meta))
     pose_meta.sort(key=lambda p: p["index"])
+    return poses, reached, pose_meta
 
-    # --- 4. photos ----------------------------------------------------------------------
+
+def _scene(spec: SampleSpec, posed: DrapeResult, t_colours, fabrics) -> tuple[list, int, dict, dict]:
+    """The meshes of one pose's photos: body, hair and shoes (where any), the garments.
+    Returns (meshes, object id of the first garment, hair and shoe descriptions)."""
+    from dwnb.core.render import RenderMesh
+    from dwnb.dataset import looks
+
+    body = posed.body
+    hair_v, hair_f, hair_desc = looks.hair_mesh(np.random.default_rng([spec.seed, spec.index, 7]), body)
+    shoe_v, shoe_f, shoe_desc = looks.shoe_mesh(np.random.default_rng([spec.seed, spec.index, 8]), body)
+    scene = [RenderMesh(body.vertices, body.faces, colors=t_colours)]
+    for v, f, desc in ((hair_v, hair_f, hair_desc), (shoe_v, shoe_f, shoe_desc)):
+        if len(f):
+            scene.append(RenderMesh(v, f, color=tuple(desc["rgb"])))
+    first = len(scene)
+    for i, g in enumerate(posed.garments):
+        scene.append(RenderMesh(posed.garment_vertices(i), g.faces, uv=g.atlas_uv(), texture=fabrics[i].albedo))
+    return scene, first, hair_desc, shoe_desc
+
+
+def _photo(folder: Path, name: str, rng: np.random.Generator, scene: list, first: int, posed: DrapeResult,
+           fabrics: list, kinds: list[str], size: int, supersample: int) -> dict:
+    """One framed, lit, shaded, finished photo of a pose with its label map and labels."""
+    from dwnb.core.render import render
+    from dwnb.dataset import photo
+    from dwnb.dataset.appearance import random_lights
+    from dwnb.dataset.framing import random_framing
+    from dwnb.dataset.landmarks import keypoints_2d
+
+    body = posed.body
+    cam, framing = random_framing(rng, body, posed.vertices, kinds=tuple(kinds), image_height=size)
+    lights, ambient, light_desc = random_lights(rng, cam)
+    res = render(scene, cam, shading="phong", lights=lights, ambient=ambient,
+                 specular=float(rng.uniform(0.02, 0.2)), background=(0.5, 0.5, 0.5), supersample=supersample)
+    shade = photo.ambient_occlusion(res.depth, res.normals, cam, rng=rng)
+    for i, g in enumerate(posed.garments):
+        if fabrics[i].height is not None:
+            shade = shade * photo.bump_shade(res, first + i, posed.garment_vertices(i), g.faces, g.atlas_uv(),
+                                             np.asarray(fabrics[i].height), lights, ambient=ambient)
+    # res.rgb = a * colour + (1 - a) * grey: the colour alone, shaded, then put over the background
+    a = res.alpha[..., None].astype(np.float64)
+    fg = (res.rgb.astype(np.float64) / 255 - (1 - a) * 0.5) / np.maximum(a, 1e-6)
+    fg = np.clip(fg * shade[..., None], 0, 1)
+    background, bg_desc = photo.background(rng, cam.width, cam.height)
+    image, finish_desc = photo.finish(fg, res.alpha, background, rng)
+    photo.save_jpeg(folder / f"{name}.jpg", image, quality=95)
+    labels = np.array([1] * first + [2 + i for i in range(len(posed.garments))], np.uint8)  # object id -> label
+    _label_png(folder / f"{name}_labels.png", res.object_id, labels)
+    kp = keypoints_2d(body, cam, depth=res.depth)
+    return {"image": f"{name}.jpg", "labels": f"{name}_labels.png", "camera": _camera_dict(cam), "framing": framing,
+            "in_frame": framing["in_frame"], "keypoints_coco17": np.round(kp, 2).tolist(), "light": light_desc,
+            "background": bg_desc, "finish": finish_desc}
+
+
+_FILES = {
+    "pattern.json": "the spec's own design, sized to the body (garments[i].sizing), GarmentCode JSON in cm",
+    "pattern_<i>.json": "the outfit's other garments' patterns (garments[].pattern), sized",
+    "body.json": "anny shape (phenotypes) and the poses",
+    "garment_<i>_tpose.obj": "garment i (layer i) sewn and draped on the body in the T-pose (m, y up, atlas UVs)",
+    "texture_<i>.png": "garment i's fabric in its atlas UV (the OBJ's UVs): the texture's ground truth",
+    "canonical_<i>.png": "garment i alone in the T-pose through canonical_camera, plain background",
+    "canonical_<i>_mask.png": "its mask: 255 garment, 128 the rest of the person, 0 background",
+    "canonical.png": "canonical_<i>.png of the spec's own garment (and canonical_mask.png)",
+    "pose_<k>/garments.npz": "garment_<i>: (#V_i, 3) float32 positions in pose k (faces: the T-pose OBJ's)",
+    "pose_<k>/view_<j>.jpg": "a photo of pose k (views[].framing, looks)",
+    "pose_<k>/view_<j>_labels.png": "its labels: 0 background, 1 person (skin, hair, shoes), 2 + i garment i",
+}
+
+
+def draped_worker(spec: SampleSpec, folder: Path) -> dict:
+    from dwnb.dataset.layout import write_json
+
+    # the worker's mesh size for the flat mesh too (the pattern worker's default is finer)
+    spec = dataclasses.replace(spec, settings={"max_edge": DEFAULTS["max_edge"], **spec.settings})
+    meta = pattern_worker(spec, folder)
+    s = spec.settings
+    size, supersample, max_edge = _setting(s, "image_size"), _setting(s, "supersample"), _setting(s, "max_edge")
+    config = _drape_config(s)
+    rng = np.random.default_rng([spec.seed, list(TEMPLATE_CLASSES).index(spec.garment_class), spec.index, 1])
+    shape = random_shape(rng)
+    classes, primary = outfit_classes(spec.garment_class, np.random.default_rng(
+        [spec.seed, list(TEMPLATE_CLASSES).index(spec.garment_class), spec.index, 2]), _setting(s, "outfit_share"))
+    times: dict[str, float] = {}
+    cpu: dict[str, float] = {}
+    clock = _Clock(times, cpu)
+    clock.start()
+    d = _drape_stage(spec, folder, shape, classes, primary, config, max_edge)
+    clock.stop("drape_tpose")
+    clock.start()
+    lk = _looks_stage(folder, rng, d, size, supersample)
+    clock.stop("looks_and_canonical")
+    clock.start()
+    poses, reached, pose_meta = _poses_stage(rng, s, shape, d, config)
+    clock.stop("poses")
     clock.start()
     views = []
     hair_desc = shoe_desc = None
     for k in sorted(reached):
         posed = reached[k]
-        body = posed.body
-        pose_dir = folder / f"pose_{k}"
-        pose_dir.mkdir(exist_ok=True)
-        arrays: dict = {f"garment_{i}": posed.garment_vertices(i).astype(np.float32) for i in range(len(classes))}
-        np.savez_compressed(pose_dir / "garments.npz", **arrays)
-        hair_v, hair_f, hair_desc = looks.hair_mesh(np.random.default_rng([spec.seed, spec.index, 7]), body)
-        shoe_v, shoe_f, shoe_desc = looks.shoe_mesh(np.random.default_rng([spec.seed, spec.index, 8]), body)
-        # object ids: 0 body, then hair and shoes where there are any, then the garments
-        scene = [RenderMesh(body.vertices, body.faces, colors=t_colours)]
-        for v, f, d in ((hair_v, hair_f, hair_desc), (shoe_v, shoe_f, shoe_desc)):
-            if len(f):
-                scene.append(RenderMesh(v, f, color=tuple(d["rgb"])))
-        first = len(scene)
-        labels = np.array([1] * first + [2 + i for i in range(len(classes))], np.uint8)  # object id -> label
-        for i, g in enumerate(posed.garments):
-            scene.append(RenderMesh(posed.garment_vertices(i), g.faces, uv=g.atlas_uv(), texture=fabrics[i].albedo))
+        (folder / f"pose_{k}").mkdir(exist_ok=True)
+        arrays: dict = {f"garment_{i}": posed.garment_vertices(i).astype(np.float32)
+                        for i in range(len(posed.garments))}
+        np.savez_compressed(folder / f"pose_{k}" / "garments.npz", **arrays)
+        scene, first, hair_desc, shoe_desc = _scene(spec, posed, lk["t_colours"], lk["fabrics"])
         for j in range(spec.views):
-            cam, framing = random_framing(rng, body, posed.vertices, kinds=tuple(kinds), image_height=size)
-            lights, ambient, light_desc = random_lights(rng, cam)
-            res = render(scene, cam, shading="phong", lights=lights, ambient=ambient,
-                         specular=float(rng.uniform(0.02, 0.2)), background=(0.5, 0.5, 0.5), supersample=supersample)
-            shade = photo.ambient_occlusion(res.depth, res.normals, cam, rng=rng)
-            for i, g in enumerate(posed.garments):
-                if fabrics[i].height is not None:
-                    shade = shade * photo.bump_shade(res, first + i, posed.garment_vertices(i), g.faces, g.atlas_uv(),
-                                                     np.asarray(fabrics[i].height), lights, ambient=ambient)
-            # res.rgb = a * colour + (1 - a) * grey: the colour alone, shaded, then put over the background
-            a = res.alpha[..., None].astype(np.float64)
-            fg = (res.rgb.astype(np.float64) / 255 - (1 - a) * 0.5) / np.maximum(a, 1e-6)
-            fg = np.clip(fg * shade[..., None], 0, 1)
-            background, bg_desc = photo.background(rng, cam.width, cam.height)
-            image, finish_desc = photo.finish(fg, res.alpha, background, rng)
-            name = f"pose_{k}/view_{j}"
-            photo.save_jpeg(folder / f"{name}.jpg", image, quality=95)
-            _label_png(folder / f"{name}_labels.png", res.object_id, labels)
-            kp = keypoints_2d(body, cam, depth=res.depth)
-            views.append({"image": f"{name}.jpg", "labels": f"{name}_labels.png", "pose": k,
-                          "pose_name": poses[k].name, "camera": _camera_dict(cam), "framing": framing,
-                          "in_frame": framing["in_frame"], "keypoints_coco17": np.round(kp, 2).tolist(),
-                          "light": light_desc, "background": bg_desc, "finish": finish_desc})
+            view = _photo(folder, f"pose_{k}/view_{j}", rng, scene, first, posed, lk["fabrics"], d["kinds"], size,
+                          supersample)
+            views.append({**view, "pose": k, "pose_name": poses[k].name})
     clock.stop("photos")
-
-    files = dict(meta["files"])
-    files.update({
-        "pattern.json": "the spec's own design, sized to the body (garments[i].sizing), GarmentCode JSON in cm",
-        "pattern_<i>.json": "the outfit's other garments' patterns (garments[].pattern), sized",
-        "body.json": "anny shape (phenotypes) and the poses",
-        "garment_<i>_tpose.obj": "garment i (layer i) sewn and draped on the body in the T-pose (m, y up, atlas UVs)",
-        "texture_<i>.png": "garment i's fabric in its atlas UV (the OBJ's UVs): the texture's ground truth",
-        "canonical_<i>.png": "garment i alone in the T-pose through canonical_camera, plain background",
-        "canonical_<i>_mask.png": "its mask: 255 garment, 128 the rest of the person, 0 background",
-        "canonical.png": "canonical_<i>.png of the spec's own garment (and canonical_mask.png)",
-        "pose_<k>/garments.npz": "garment_<i>: (#V_i, 3) float32 positions in pose k (faces: the T-pose OBJ's)",
-        "pose_<k>/view_<j>.jpg": "a photo of pose k (views[].framing, looks)",
-        "pose_<k>/view_<j>_labels.png": "its labels: 0 background, 1 person (skin, hair, shoes), 2 + i garment i",
-    })
+    t_body, sizing = d["t_body"], d["sizing"]
     write_json(folder / "body.json", {"model": t_body.model, "shape": shape.to_dict(),
                                       "poses": [p["name"] for p in pose_meta], "height_m": round(t_body.height, 4)})
     meta.update({
         "layout": 2,
-        "files": files,
-        "outfit": classes,
-        "outfit_error": outfit_error,
-        "garments": garments_meta,
-        "body": {"shape": shape.to_dict(), "height_m": round(t_body.height, 4), "look": body_desc,
+        "files": {**meta["files"], **_FILES},
+        "outfit": d["classes"],
+        "outfit_error": d["outfit_error"],
+        "garments": lk["garments"],
+        "body": {"shape": shape.to_dict(), "height_m": round(t_body.height, 4), "look": lk["body_desc"],
                  "hair": hair_desc, "shoes": shoe_desc},
-        "pattern_scale": sizing[primary]["pattern_scale"],
-        "sizing": {"garments": sizing, "failed_sizes": failed_sizes},
-        "canonical": {"image": "canonical.png", "mask": "canonical_mask.png", "camera": _camera_dict(cam),
+        "pattern_scale": sizing[d["primary"]]["pattern_scale"],
+        "sizing": {"garments": sizing, "failed_sizes": d["failed_sizes"]},
+        "canonical": {"image": "canonical.png", "mask": "canonical_mask.png",
+                      "camera": _camera_dict(lk["canonical_camera"]),
                       "made_by": "the T-pose drape rendered with dwnb.render (Embree) through canonical_camera"},
         "poses": pose_meta,
         "views": views,
-        "drape": {"tpose": rep.to_dict(), "max_edge_cm": max_edge},
+        "drape": {"tpose": d["draped"].report.to_dict(), "max_edge_cm": max_edge},
         "stage_seconds": {k: round(v, 3) for k, v in times.items()},
         # CPU time of this process, its solver threads included: the throughput measure
         "stage_cpu_seconds": {k: round(v, 3) for k, v in cpu.items()},

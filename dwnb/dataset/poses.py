@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dwnb.body import Pose, interpolate_poses, named_pose
+from dwnb.body import Pose, Shape, interpolate_poses, named_pose
 
 __all__ = ["SAMPLE_POSES", "sample_poses", "pose_distance", "reach_order"]
 
@@ -31,7 +31,7 @@ def pose_distance(a: Pose, b: Pose) -> float:
     return float(np.max((ra.inv() * rb).magnitude()))
 
 
-def _body_crosses_itself(shape, pose: Pose) -> bool:
+def _body_crosses_itself(shape: Shape | None, pose: Pose) -> bool:
     from dwnb.body import make_body
     from dwnb.core.cloth import first_intersection
 
@@ -39,7 +39,7 @@ def _body_crosses_itself(shape, pose: Pose) -> bool:
     return first_intersection(V, F)[1] >= 0
 
 
-def sample_poses(rng: np.random.Generator, n: int, shape=None, blend_share: float = 0.4,
+def sample_poses(rng: np.random.Generator, n: int, shape: Shape | None = None, blend_share: float = 0.4,
                  check_body: bool = True) -> list[Pose]:
     """``n`` distinct poses: library poses (SAMPLE_POSES) and, a ``blend_share`` of the
     time, a random blend of two of them, named "blend:<a>+<b>@<t>". A blend whose body

@@ -218,7 +218,8 @@ class FusionTransformer(nn.Module):
             out[kind] = (t.range_of(kind), torch.as_tensor(bins.value(np.arange(bins.count)), dtype=torch.float32))
         return out
 
-    def decode_hidden(self, memory, tokens, types, panels, pad=None) -> torch.Tensor:
+    def decode_hidden(self, memory: torch.Tensor, tokens: torch.Tensor, types: torch.Tensor, panels: torch.Tensor,
+                      pad: torch.Tensor | None = None) -> torch.Tensor:
         """(B, T, width) hidden states of the decoder over tokens/types/panels (B, T)."""
         T = tokens.shape[1]
         if T > self.config.max_len:
@@ -231,7 +232,9 @@ class FusionTransformer(nn.Module):
             x = block(x, memory, pad)
         return self.ln(x)
 
-    def forward(self, photo, canonical, pose, tokens, types, panels, targets=None, target_types=None):
+    def forward(self, photo: torch.Tensor, canonical: torch.Tensor | None, pose: torch.Tensor | None,
+                tokens: torch.Tensor, types: torch.Tensor, panels: torch.Tensor, targets: torch.Tensor | None = None,
+                target_types: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor | None]:
         """tokens, types, panels (B, T) the input sequence (BOS first); targets (B, T)
         the next tokens (PAD = ignored) and target_types (B, T) their TYPES indices.
         Returns (logits (B, T, vocab), loss or None)."""
@@ -241,12 +244,14 @@ class FusionTransformer(nn.Module):
         logits = self.head(h)                                                       # (B, T, V)
         if targets is None:
             return logits, None
+        if target_types is None:
+            raise ValueError("target_types: needed with targets (the value loss needs each target's type)")
         ce = F.cross_entropy(logits.reshape(-1, logits.shape[-1]), targets.reshape(-1),
                              ignore_index=self.tokenizer.PAD)
         loss = ce + self.config.value_weight * self._value_loss(logits, targets, target_types)
         return logits, loss
 
-    def _value_loss(self, logits, targets, target_types) -> torch.Tensor:
+    def _value_loss(self, logits: torch.Tensor, targets: torch.Tensor, target_types: torch.Tensor) -> torch.Tensor:
         """Mean squared error, in value_scale units, of each value target's expected value
         under the softmax over its type's bins."""
         total, count = logits.new_zeros(()), 0
@@ -267,7 +272,8 @@ class FusionTransformer(nn.Module):
         return total / max(count, 1)
 
     @torch.no_grad()
-    def generate(self, photo, canonical, pose, max_len: int | None = None, temperature: float = 0.0):
+    def generate(self, photo: torch.Tensor, canonical: torch.Tensor | None, pose: torch.Tensor | None,
+                 max_len: int | None = None, temperature: float = 0.0) -> tuple[torch.Tensor, torch.Tensor]:
         """Token ids (B, L) for a batch, each sequence built under the tokenizer's
         grammar (masked logits: every sequence decodes to a pattern), greedy at
         temperature 0; finished sequences are padded. Also returns the mean log-

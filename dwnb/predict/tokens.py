@@ -33,6 +33,7 @@ Each repair is listed in ``Decoded.repairs``.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -312,7 +313,7 @@ class PatternTokenizer:
         return tags
 
     # --- decoding --------------------------------------------------------------------
-    def decode(self, tokens, name: str = "predicted") -> Decoded:
+    def decode(self, tokens: Iterable[int] | np.ndarray, name: str = "predicted") -> Decoded:
         """The pattern of a token sequence (BOS ... EOS, padding after EOS ignored),
         repaired as the module doc says. Raises ValueError for a sequence the grammar
         does not allow."""
