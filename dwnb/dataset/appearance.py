@@ -82,7 +82,8 @@ def body_look(rng: np.random.Generator, body: Body, garment_kind: str = "upper")
     """(#V, 3) body vertex colours: a random skin tone, hair, shoes, and plain
     underclothes in a random dark or neutral colour where the garment leaves the
     body bare (shorts under an upper garment, a top above a lower one; the regions of
-    dwnb.body.synthetic.body_colors), with a description. garment_kind: 'upper',
+    dwnb.body.synthetic.body_colors), with a description. garment_kind: 'open' (an
+    open-front jacket alone: a plain top and shorts under it), 'upper',
     'lower' or 'full' (a dress or jumpsuit: no underclothes)."""
     from dwnb.body import synthetic as syn
 
@@ -90,8 +91,9 @@ def body_look(rng: np.random.Generator, body: Body, garment_kind: str = "upper")
     skin = _SKIN_TONES[rng.integers(len(_SKIN_TONES))] * rng.uniform(0.95, 1.05)
     under = _hsv(rng.uniform(), rng.uniform(0, 0.3), rng.uniform(0.15, 0.5))
     hair = _hsv(rng.uniform(0.03, 0.1), rng.uniform(0.3, 0.8), rng.uniform(0.05, 0.45))
-    top = under if garment_kind == "lower" else skin
-    shorts = under if garment_kind == "upper" else skin
+    # "open": an open-front jacket alone, over a plain top and shorts
+    top = under if garment_kind in ("lower", "open") else skin
+    shorts = under if garment_kind in ("upper", "open") else skin
     out = base.copy()
     for ref, new in ((syn._SKIN, skin), (syn._TOP, top), (syn._SHORTS, shorts), (syn._HAIR, hair)):
         out[np.all(np.isclose(base, ref), axis=1)] = np.clip(new, 0, 1)

@@ -300,8 +300,18 @@ def _looks_stage(folder: Path, rng: np.random.Generator, d: dict, size: int, sup
 
     draped, t_body, kinds = d["draped"], d["t_body"], d["kinds"]
     fabrics = [looks.fabric(rng, g) for g in draped.garments]
-    body_kind = "full" if "full" in kinds else "upper" if set(kinds) == {"upper"} else \
-        "lower" if set(kinds) == {"lower"} else "full"
+    # what the underclothes cover: the torso under an open jacket worn over no dress or
+    # top, the hips where no lower or full garment does
+    jacket = any(c in ("jacket", "jacket_hood") for c in d["classes"])
+    covered_torso = "full" in kinds or any(c in ("tee", "tee_sleeveless") for c in d["classes"])
+    if "full" in kinds:
+        body_kind = "full"
+    elif set(kinds) == {"upper"}:
+        body_kind = "open" if jacket and not covered_torso else "upper"
+    elif set(kinds) == {"lower"}:
+        body_kind = "lower"
+    else:  # a top over a lower garment
+        body_kind = "lower" if jacket and not covered_torso else "full"
     t_colours, body_desc = body_look(rng, t_body, body_kind)
     garments_meta: list[dict] = []
     for slot, i in enumerate(d["order"]):
@@ -371,8 +381,10 @@ def _scene(spec: SampleSpec, posed: DrapeResult, t_colours, fabrics) -> tuple[li
     from dwnb.dataset import looks
 
     body = posed.body
-    hair_v, hair_f, hair_desc = looks.hair_mesh(np.random.default_rng([spec.seed, spec.index, 7]), body)
-    shoe_v, shoe_f, shoe_desc = looks.shoe_mesh(np.random.default_rng([spec.seed, spec.index, 8]), body)
+    # the same hair and shoes in every pose of a sample; drawn per sample (class and index)
+    who = [spec.seed, list(TEMPLATE_CLASSES).index(spec.garment_class), spec.index]
+    hair_v, hair_f, hair_desc = looks.hair_mesh(np.random.default_rng(who + [7]), body)
+    shoe_v, shoe_f, shoe_desc = looks.shoe_mesh(np.random.default_rng(who + [8]), body)
     scene = [RenderMesh(body.vertices, body.faces, colors=t_colours)]
     for v, f, desc in ((hair_v, hair_f, hair_desc), (shoe_v, shoe_f, shoe_desc)):
         if len(f):
