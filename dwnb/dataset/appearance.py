@@ -97,8 +97,32 @@ def body_look(rng: np.random.Generator, body: Body, garment_kind: str = "upper")
     out = base.copy()
     for ref, new in ((syn._SKIN, skin), (syn._TOP, top), (syn._SHORTS, shorts), (syn._HAIR, hair)):
         out[np.all(np.isclose(base, ref), axis=1)] = np.clip(new, 0, 1)
+    if garment_kind in ("upper", "open"):
+        # the painted shorts stop at the hip joints; worn shorts come up to the waist,
+        # round the seat too (the arms and hands hanging beside them stay skin)
+        out[_seat_to_waist(body)] = np.clip(under, 0, 1)
     return out, {"skin_rgb": np.clip(skin, 0, 1).round(3).tolist(), "underclothes_rgb": under.round(3).tolist(),
                  "hair_rgb": hair.round(3).tolist()}
+
+
+def _seat_to_waist(body: Body) -> np.ndarray:
+    """(#V,) bool: the skin between mid-thigh height and 6 cm above the pelvis joint,
+    off the arms."""
+    V = body.vertices
+    pelvis, knee = body.joint("pelvis"), 0.5 * (body.joint("left_knee") + body.joint("right_knee"))
+    band = (V[:, 1] < pelvis[1] + 0.06) & (V[:, 1] > 0.5 * (pelvis[1] + knee[1]))
+
+    def near(a, b, r):
+        ab = b - a
+        t = np.clip((V - a) @ ab / max(float(ab @ ab), 1e-12), 0, 1)
+        return np.linalg.norm(V - (a + t[:, None] * ab), axis=1) < r
+
+    arms = np.zeros(len(V), bool)
+    for side in ("left", "right"):
+        sh, el, wr = (body.joint(f"{side}_{j}") for j in ("shoulder", "elbow", "wrist"))
+        hand = wr + 1.6 * (wr - el) * 0.25
+        arms |= near(sh, el, 0.07) | near(el, wr, 0.06) | near(wr, hand, 0.07)
+    return band & ~arms
 
 
 def random_background(rng: np.random.Generator, width: int, height: int) -> tuple[np.ndarray, dict]:

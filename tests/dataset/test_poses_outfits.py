@@ -103,3 +103,23 @@ def test_view_readers_handle_both_layouts(tmp_path):
     assert view_pose(meta1, view1).name == "walking"
     with pytest.raises(ValueError, match="no primary"):
         primary_label({"garments": [{"label": 2}]})
+
+
+def test_underclothes_cover_the_seat_under_an_upper_garment_but_not_the_hands():
+    from dwnb.body import make_body
+    from dwnb.dataset.appearance import body_look
+
+    body = make_body(None, named_pose("hands_on_hips"))
+    upper, desc = body_look(np.random.default_rng(0), body, "upper")
+    full, _ = body_look(np.random.default_rng(0), body, "full")
+    under = np.array(desc["underclothes_rgb"])
+    pelvis = body.joint("pelvis")
+    V = body.vertices
+    # the seat: behind the pelvis, just below it
+    seat = (V[:, 2] < pelvis[2] - 0.05) & (np.abs(V[:, 1] - (pelvis[1] - 0.03)) < 0.02) & (np.abs(V[:, 0]) < 0.1)
+    assert seat.any()
+    assert np.allclose(upper[seat], under, atol=2e-3)  # the description rounds to 3 decimals
+    assert not np.allclose(full[seat], under, atol=2e-3)
+    wrist = body.joint("left_wrist")
+    hand = np.linalg.norm(V - wrist, axis=1) < 0.03
+    assert hand.any() and not np.isclose(upper[hand], under, atol=2e-3).all(axis=1).any()
