@@ -73,7 +73,10 @@ def _examples(folder: Path, meta: dict, tok, canon, noise: float, rng) -> list[d
             if mask.sum() < MIN_PIXELS:
                 continue
             if canonical is None:
-                canonical = canon(img, pose=pose)
+                try:
+                    canonical = canon(img, pose=pose)
+                except ValueError:  # a view the canonicaliser refuses (too small, no body in frame): no example
+                    break
             cmask = warp_mask(mask, canonical)
             photo_img, photo_mask = garment_image(img, mask)
             if cmask.sum() >= 20:

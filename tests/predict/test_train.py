@@ -11,7 +11,7 @@ from dwnb.dataset import generate
 from dwnb.dataset.layout import split_of
 
 SEED = 6  # skirt design 0 in train, sleeveless tee design 0 in val (asserted below)
-COARSE = {"max_edge": 10.0, "image_size": 96, "supersample": 1, "max_settle_steps": 2, "pose_seconds": 0.3,
+COARSE = {"max_edge": 10.0, "image_size": 128, "supersample": 1, "max_settle_steps": 2, "pose_seconds": 0.3,
           "poses": 1, "outfit_share": 0.0}
 
 
