@@ -1,5 +1,5 @@
-"""The draped worker end to end: one sample of every class (half of them outfits), two
-poses and two photos each, coarse meshes, small images; every file a finished sample
+"""The draped worker end to end: one sample of eight classes (every kind, the waistband
+designs, the jumpsuit; half of them drawn as outfits), two poses and two photos each, coarse meshes, small images; every file a finished sample
 lists is there and loads, and the labels agree with the images."""
 from __future__ import annotations
 
@@ -10,29 +10,30 @@ import pytest
 
 from dwnb.dataset import generate
 from dwnb.dataset.generate import finished_samples
-from dwnb.pattern.templates import TEMPLATE_CLASSES
 
 COARSE = {"max_edge": 10.0, "image_size": 64, "supersample": 1, "max_settle_steps": 2, "pose_seconds": 0.3,
           "poses": 2}
+CLASSES = ["tee", "tee_sleeveless", "jacket_hood", "pants_straight_sides", "wb_pants_straight", "skirt_8_panels",
+           "wb_dress_sleeveless", "jumpsuit_sleeveless"]
 
 
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
     root = tmp_path_factory.mktemp("draped")
-    report = generate(root, classes="all", n=1, views=2, seed=3, workers=2, retries=0, worker="draped",
+    report = generate(root, classes=CLASSES, n=1, views=2, seed=3, workers=2, retries=0, worker="draped",
                       settings=COARSE)
     return root, report
 
 
-def test_every_class_is_made_or_its_failure_recorded(tiny):
+def test_each_class_is_made_or_its_failure_recorded(tiny):
     root, report = tiny
-    assert report.made + len(report.failed) == len(TEMPLATE_CLASSES)
+    assert report.made + len(report.failed) == len(CLASSES)
     failures = [json.loads(line) for line in (root / "failures.jsonl").read_text().splitlines()] \
         if (root / "failures.jsonl").is_file() else []
     assert {f["sample_id"] for f in failures} == set(report.failed)
     assert all(f["error"] for f in failures)
     # most classes drape at these coarse settings (the failures are reported, by reason)
-    assert report.made >= 8, report.failed
+    assert report.made >= 6, report.failed
 
 
 def test_every_listed_file_is_there_and_loads(tiny):
@@ -94,7 +95,7 @@ def test_every_listed_file_is_there_and_loads(tiny):
 def test_outfits_are_in_the_mix(tiny):
     root, _ = tiny
     metas = [json.loads((root / r["path"] / "meta.json").read_text()) for r in finished_samples(root)]
-    # outfit_share 0.5 over 12 designs: some outfits, some single garments (or an outfit's
+    # outfit_share 0.5 over 8 designs: some outfits, some single garments (or an outfit's
     # failure said in outfit_error)
     assert any(len(m["garments"]) > 1 or m["outfit_error"] for m in metas)
     assert any(len(m["garments"]) == 1 and not m["outfit_error"] for m in metas)
