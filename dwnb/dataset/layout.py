@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 __all__ = ["SampleSpec", "split_of", "sample_dir", "read_manifest", "write_json", "read_index", "SPLITS",
-           "LAYOUT_VERSION", "view_garment_mask", "view_pose", "primary_label"]
+           "LAYOUT_VERSION", "view_garment_mask", "view_pose", "primary_label", "camera_of"]
 
 # 2: outfits, several poses per design, photos as JPEG with label maps (dwnb.dataset.draped)
 LAYOUT_VERSION = 2
@@ -134,3 +134,12 @@ def view_pose(meta: dict, view: dict):
         p = next(p for p in meta["poses"] if p["index"] == view["pose"])
         return Pose(p["rotvecs"], name=p["name"])
     return named_pose(meta["body"]["pose"])
+
+
+def camera_of(d: dict):
+    """The Camera a meta.json camera record ({K, R, t, width, height}) describes."""
+    import numpy as np
+
+    from dwnb.core.camera import Camera
+
+    return Camera(np.array(d["K"]), np.array(d["R"]), np.array(d["t"]), int(d["width"]), int(d["height"]))

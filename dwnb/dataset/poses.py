@@ -33,10 +33,9 @@ def pose_distance(a: Pose, b: Pose) -> float:
 
 def _body_crosses_itself(shape: Shape | None, pose: Pose) -> bool:
     from dwnb.body import make_body
-    from dwnb.core.cloth import first_intersection
+    from dwnb.drape.animate import check_body_frames
 
-    V, F = make_body(shape, pose).skin
-    return first_intersection(V, F)[1] >= 0
+    return not check_body_frames([make_body(shape, pose)]).ok
 
 
 def sample_poses(rng: np.random.Generator, n: int, shape: Shape | None = None, blend_share: float = 0.4,

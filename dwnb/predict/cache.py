@@ -18,6 +18,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -32,15 +33,14 @@ _PROJECTION_SEED = 20261218
 def project(tokens: np.ndarray) -> np.ndarray:
     """(..., 1280) backbone features -> (..., FEATURES): a fixed orthonormal projection
     (seeded, the same at training and at run time), scaled to keep the features' norm."""
-    rng = np.random.default_rng(_PROJECTION_SEED)
-    q, _ = np.linalg.qr(rng.normal(size=(tokens.shape[-1], FEATURES)))
+    q = _projection(tokens.shape[-1])
     return (tokens @ q * np.sqrt(tokens.shape[-1] / FEATURES)).astype(np.float32)
 
 
-def _camera(c: dict):
-    from dwnb.core.camera import Camera
-
-    return Camera(np.array(c["K"]), np.array(c["R"]), np.array(c["t"]), c["width"], c["height"])
+@lru_cache(maxsize=2)
+def _projection(width: int) -> np.ndarray:
+    q, _ = np.linalg.qr(np.random.default_rng(_PROJECTION_SEED).normal(size=(width, FEATURES)))
+    return q
 
 
 def _examples(folder: Path, meta: dict, tok, canon, noise: float, rng) -> list[dict]:
@@ -49,7 +49,7 @@ def _examples(folder: Path, meta: dict, tok, canon, noise: float, rng) -> list[d
 
     from dwnb.body import Shape, make_body
     from dwnb.canonicalise.warp import warp_mask
-    from dwnb.dataset.layout import view_pose
+    from dwnb.dataset.layout import camera_of, view_pose
     from dwnb.pattern import Pattern
     from dwnb.predict.inputs import garment_image, pose_from_body, pose_tokens
 
@@ -66,7 +66,7 @@ def _examples(folder: Path, meta: dict, tok, canon, noise: float, rng) -> list[d
         body = bodies[view["pose"]]
         img = np.asarray(Image.open(folder / view["image"]).convert("RGB"))
         labels = np.asarray(Image.open(folder / view["labels"]))
-        pose = pose_from_body(body, _camera(view["camera"]), labels, noise=noise, rng=rng)
+        pose = pose_from_body(body, camera_of(view["camera"]), labels, noise=noise, rng=rng)
         canonical = None
         for label, (g, seq) in targets.items():
             mask = labels == label

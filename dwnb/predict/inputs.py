@@ -35,7 +35,7 @@ def garment_image(image: np.ndarray, mask: np.ndarray, size: int = 224, margin: 
     pixels off ``mask`` (H, W) bool set to ``fill``, cropped to the mask's box grown by
     ``margin`` of its larger side, letterboxed (aspect kept) on ``fill``; and the mask in
     that frame. Raises ValueError for an empty mask or mismatched shapes."""
-    from PIL import Image
+    from dwnb.predict.backbone import letterbox
 
     img = np.asarray(image)
     m = np.asarray(mask, bool)
@@ -50,16 +50,9 @@ def garment_image(image: np.ndarray, mask: np.ndarray, size: int = 224, margin: 
     y1, x1 = min(img.shape[0], y1 + pad), min(img.shape[1], x1 + pad)
     seg = np.where(m[..., None], img, np.uint8(fill))[y0:y1, x0:x1]
     mm = m[y0:y1, x0:x1]
-    h, w = seg.shape[:2]
-    scale = size / max(h, w)
-    nw, nh = max(1, round(w * scale)), max(1, round(h * scale))
-    out = np.full((size, size, 3), fill, np.uint8)
-    out_m = np.zeros((size, size), bool)
-    oy, ox = (size - nh) // 2, (size - nw) // 2
-    out[oy:oy + nh, ox:ox + nw] = np.asarray(Image.fromarray(seg).resize((nw, nh), Image.Resampling.BILINEAR))
-    out_m[oy:oy + nh, ox:ox + nw] = np.asarray(Image.fromarray(mm.astype(np.uint8) * 255).resize(
-        (nw, nh), Image.Resampling.NEAREST)) > 127
-    return out, out_m
+    # the mask through the same letterbox (as a grey image, then thresholded)
+    out_m = letterbox(np.repeat(mm[..., None].astype(np.uint8) * 255, 3, axis=2), size, fill=0)[..., 0] > 127
+    return letterbox(seg, size, fill), out_m
 
 
 def mask_coverage(mask: np.ndarray, grid: int = _GRID) -> np.ndarray:

@@ -233,7 +233,7 @@ def build_index(dataset_dir: str | Path, split: str = "train", progress: Callabl
 
     from dwnb.body import Shape, make_body, measure, named_pose
     from dwnb.dataset.generate import finished_samples
-    from dwnb.dataset.layout import view_garment_mask, view_pose
+    from dwnb.dataset.layout import camera_of, view_garment_mask, view_pose
 
     root = Path(dataset_dir)
     rows = [r for r in finished_samples(root) if r.get("split") == split]
@@ -252,7 +252,7 @@ def build_index(dataset_dir: str | Path, split: str = "train", progress: Callabl
         canon = np.asarray(Image.open(folder / meta["canonical"]["image"]).convert("RGB"))
         cmask = np.asarray(Image.open(folder / meta["canonical"]["mask"])) == 255
         t_body = make_body(shape, named_pose("t_pose"))
-        cam = _camera(meta["canonical"]["camera"])
+        cam = camera_of(meta["canonical"]["camera"])
         a, b = emb.pair(canon, cmask)
         c_rgb.append(a)
         c_mask.append(b)
@@ -265,7 +265,7 @@ def build_index(dataset_dir: str | Path, split: str = "train", progress: Callabl
             a, b = emb.pair(img, vmask)
             vr.append(a)
             vm.append(b)
-            vs.append(skeleton_features(vmask, landmarks_from_body(posed, _camera(view["camera"]))))
+            vs.append(skeleton_features(vmask, landmarks_from_body(posed, camera_of(view["camera"]))))
             ok.append(True)
         while len(vr) < max_views:
             vr.append(np.zeros_like(c_rgb[-1]))
@@ -295,12 +295,6 @@ def build_index(dataset_dir: str | Path, split: str = "train", progress: Callabl
                           np.stack(c_rgb).astype(np.float32), np.stack(c_mask).astype(np.float32), np.stack(c_sk),
                           np.array(v_rgb, np.float32), np.array(v_mask, np.float32), np.array(v_sk),
                           np.array(v_ok, bool), info)
-
-
-def _camera(d):
-    from dwnb.core.camera import Camera
-
-    return Camera(np.array(d["K"]), np.array(d["R"]), np.array(d["t"]), int(d["width"]), int(d["height"]))
 
 
 class RetrievalPredictor:
