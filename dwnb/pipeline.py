@@ -9,9 +9,11 @@ dataclasses are in dwnb.stages):
                   and each garment's mask in the canonical image (carried over by the
                   canonical image's warp; segmented afresh for a generated image)
     fit           PoseEstimate -> BodyFit                    (anny body and camera fitted to the landmarks)
-    predict       PredictInput, Body -> PatternPrediction    (per garment; the retrieval baseline)
+    predict       PredictInput, Body -> PatternPrediction    (per garment; the fusion transformer where
+                                                              installed, else the retrieval baseline)
     drape         Pattern, Body -> DrapeResult               (per garment; the CIPC-style solver, T-pose
-                                                              to the fitted pose)
+                                                              to the fitted pose; where the prediction
+                                                              does not drape, its alternatives in turn)
 
 ``Pipeline.default()`` assembles the offline defaults; any stage can be replaced
 (``Pipeline(canonicaliser=GeminiCanonicaliser(), ...)``). ``run`` keeps every
@@ -160,6 +162,11 @@ def _prediction_report(p: PatternPrediction) -> dict:
         out["repairs"] = list(p.info.get("repairs", []))
     if "seconds" in p.info:
         out["seconds"] = round(float(p.info["seconds"]), 3)
+    if p.alternatives:
+        out["alternatives"] = [a.garment_class for a in p.alternatives]
+    if "drape_fallback" in p.info:  # the best prediction did not drape; this one did
+        out["rank"] = p.info.get("rank")
+        out["drape_fallback"] = list(p.info["drape_fallback"])
     return out
 
 
@@ -263,7 +270,9 @@ class Pipeline:
             for mask, cmask in zip(masks, canonical_masks)]
         garments = []
         for layer, (mask, cmask, prediction) in enumerate(zip(masks, canonical_masks, predictions)):
-            draped = run.drape(self.draper, prediction.pattern, fit.body) if self.drape else None
+            draped = None
+            if self.drape:
+                prediction, draped = run.drape_prediction(self.draper, prediction, fit.body)
             garments.append(GarmentResult(mask, np.asarray(cmask, bool), prediction, draped, layer=layer))
         return PipelineResult(photo, pose, canonical, seg, fit, tuple(garments), run.seconds, run.errors)
 
@@ -318,3 +327,28 @@ class _Run:
         except PipelineError as exc:
             self.errors["drape"] = str(exc)
             return None
+
+    def drape_prediction(self, draper: Draper, prediction: PatternPrediction,
+                         body) -> tuple[PatternPrediction, DrapeResult | None]:
+        """Drapes ``prediction``, else its alternatives in turn (the next-best predictions),
+        and returns the one that draped (its ``info["drape_fallback"]`` lists those that
+        did not, with their errors) with its drape; the prediction and None where none
+        drapes (every error in ``errors["drape"]``)."""
+        before = self.errors.get("drape")
+        failed: list[dict] = []
+        for candidate in (prediction, *prediction.alternatives):
+            draped = self.drape(draper, candidate.pattern, body)
+            if draped is not None:
+                if failed:
+                    candidate = dataclasses.replace(candidate, info={**candidate.info, "drape_fallback": failed})
+                    if before is None:
+                        self.errors.pop("drape", None)
+                    else:
+                        self.errors["drape"] = before
+                return candidate, draped
+            failed.append({"class": candidate.garment_class, "pattern": candidate.pattern.name,
+                           "error": self.errors.get("drape", "")})
+        if len(failed) > 1:
+            self.errors["drape"] = failed[0]["error"] + "; the alternatives did not drape either: " + "; ".join(
+                f"{f['class']}: {f['error']}" for f in failed[1:])
+        return prediction, None

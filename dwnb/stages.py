@@ -149,6 +149,9 @@ class PatternPrediction:
     neighbours     retrieval: the nearest reference samples, best first ({sample_id, class, distance})
     scale          the uniform scale applied to fit the body (1: none)
     info           predictor details (distance terms, timings, a note on what the method is)
+    alternatives   the next-best predictions, best first (the transformer: the best pattern
+                   of each runner-up class); the pipeline drapes them in turn when this one
+                   does not drape
     """
 
     pattern: Pattern
@@ -157,6 +160,7 @@ class PatternPrediction:
     neighbours: tuple = ()
     scale: float = 1.0
     info: dict = field(default_factory=dict)
+    alternatives: tuple["PatternPrediction", ...] = ()
 
 
 @runtime_checkable

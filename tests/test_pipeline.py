@@ -131,3 +131,42 @@ def test_cli_run_and_its_errors(tmp_path, capsys):
     assert err.strip().splitlines()[-1].startswith("dwnb run: error: load:") and "Traceback" not in err
     assert main(["run", str(tmp_path / "missing.png"), "--out", str(tmp_path / "o3")]) == 2
     assert "no such file" in capsys.readouterr().err
+
+
+def test_a_prediction_that_does_not_drape_falls_back_to_its_alternatives():
+    """The drape stage drapes the best prediction, else its alternatives in turn; the
+    report says which did not drape and why."""
+    from dwnb.errors import PipelineError
+    from dwnb.pattern.templates import load_template
+    from dwnb.pipeline import _prediction_report, _Run
+    from dwnb.stages import PatternPrediction
+
+    def pred(k, rank, alternatives=()):
+        return PatternPrediction(load_template(k), k, "test", info={"rank": rank}, alternatives=alternatives)
+
+    best = pred("tee", 1, (pred("skirt_2_panels", 2), pred("wb_pants_straight", 3)))
+    tried = []
+
+    def draper(pattern, body, progress=None):
+        tried.append(pattern.name)
+        if pattern.name != "wb_pants_straight":
+            raise PipelineError("drape", f"{pattern.name} does not fit")
+        return "draped"
+
+    run = _Run(None)
+    chosen, draped = run.drape_prediction(draper, best, None)
+    assert tried == ["tee", "skirt_2_panels", "wb_pants_straight"] and draped == "draped"
+    assert chosen.garment_class == "wb_pants_straight" and "drape" not in run.errors
+    report = _prediction_report(chosen)
+    assert report["rank"] == 3 and [f["class"] for f in report["drape_fallback"]] == ["tee", "skirt_2_panels"]
+    assert "tee does not fit" in report["drape_fallback"][0]["error"]
+    # none drapes: the best prediction stands, every error is kept
+    run = _Run(None)
+    chosen, draped = run.drape_prediction(draper, pred("tee", 1, (pred("skirt_2_panels", 2),)), None)
+    assert draped is None and chosen.garment_class == "tee"
+    assert "tee does not fit" in run.errors["drape"] and "skirt_2_panels: " in run.errors["drape"]
+    # an earlier garment's drape error survives a later garment's fallback
+    run = _Run(None)
+    run.errors["drape"] = "the first garment's error"
+    run.drape_prediction(draper, best, None)
+    assert run.errors["drape"] == "the first garment's error"

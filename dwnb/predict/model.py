@@ -319,6 +319,20 @@ class FusionTransformer(nn.Module):
         return total / max(count, 1)
 
     @torch.no_grad()
+    def class_probabilities(self, photo: torch.Tensor, canonical: torch.Tensor | None,
+                            pose: torch.Tensor | None) -> torch.Tensor:
+        """(B, classes): the probability of each CLASS token after BOS, in the
+        tokenizer's class order (the grammar allows only CLASS tokens there)."""
+        t = self.tokenizer
+        memory = self.encoder(photo, canonical, pose)
+        B = memory.shape[0]
+        zeros = torch.zeros(B, dtype=torch.long, device=memory.device)
+        h = self.decode_step(memory, torch.full((B,), t.BOS, dtype=torch.long, device=memory.device), zeros, zeros, 0,
+                             [{} for _ in self.blocks])
+        logits = self.head(h)[:, t.CLASS0:t.CLASS0 + len(t.classes)]
+        return F.softmax(logits, dim=-1)
+
+    @torch.no_grad()
     def generate(self, photo: torch.Tensor, canonical: torch.Tensor | None, pose: torch.Tensor | None,
                  max_len: int | None = None, temperature: float = 0.0) -> tuple[torch.Tensor, torch.Tensor]:
         """Token ids (B, L) for a batch, each sequence built under the tokenizer's
@@ -330,9 +344,13 @@ class FusionTransformer(nn.Module):
         return tokens, torch.where(seen, scores, 0.0).sum(1) / seen.sum(1).clamp(min=1)
 
     def generate_scored(self, photo: torch.Tensor, canonical: torch.Tensor | None, pose: torch.Tensor | None,
-                        max_len: int | None = None, temperature: float = 0.0) -> tuple[torch.Tensor, torch.Tensor]:
+                        max_len: int | None = None, temperature: float = 0.0,
+                        forced: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """As ``generate``, with the log-probability of every chosen token (B, L - 1)
-        instead of their mean (NaN after a sequence's end): token k + 1's in column k."""
+        instead of their mean (NaN after a sequence's end): token k + 1's in column k.
+        ``forced`` (B, k): the first k tokens after BOS are these (e.g. a CLASS token, to
+        decode the best pattern of a given class), each scored as the model rates it;
+        a forced token the grammar does not allow there raises ValueError."""
         t = self.tokenizer
         max_len = max_len or self.config.max_len
         memory = self.encoder(photo, canonical, pose)
@@ -355,6 +373,10 @@ class FusionTransformer(nn.Module):
             logits = logits.masked_fill(~mask, -math.inf)
             lp = F.log_softmax(logits, dim=-1)
             nxt = lp.argmax(-1) if temperature <= 0 else torch.multinomial(F.softmax(logits / temperature, -1), 1)[:, 0]
+            if forced is not None and position < forced.shape[1]:
+                nxt = forced[:, position].to(nxt)
+                if not bool(mask[torch.arange(B), nxt].all()):
+                    raise ValueError(f"forced: a token at position {position + 1} that the grammar does not allow")
             step = torch.full((B,), math.nan)
             new_types, new_panels = [], []
             for b, g in enumerate(grammars):

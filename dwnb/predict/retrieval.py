@@ -24,6 +24,7 @@ patterns, body measurements), built by ``dwnb index build``.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from collections.abc import Callable
@@ -299,14 +300,18 @@ def build_index(dataset_dir: str | Path, split: str = "train", progress: Callabl
 
 class RetrievalPredictor:
     """The predict stage's baseline: ``predictor(query, body=None) -> PatternPrediction``
-    with the nearest reference sample's pattern, scaled to ``body`` when given."""
+    with the nearest reference sample's pattern, scaled to ``body`` when given; the next
+    ``alternatives`` neighbours' patterns are its alternatives (draped in turn by the
+    pipeline where the best does not drape)."""
 
     name = "retrieval"
 
-    def __init__(self, index: RetrievalIndex | str | Path | None = None, weights: dict | None = None, k: int = 5):
+    def __init__(self, index: RetrievalIndex | str | Path | None = None, weights: dict | None = None, k: int = 5,
+                 alternatives: int = 2):
         self.index = index if isinstance(index, RetrievalIndex) else RetrievalIndex.load(index)
         self.weights = dict(WEIGHTS, **(weights or {}))
         self.k = int(k)
+        self.alternatives = max(0, min(int(alternatives), self.k - 1))
         sk = np.concatenate([self.index.canonical_skeleton, self.index.views_skeleton[self.index.view_valid]])
         self._mu, self._sd = sk.mean(0), sk.std(0) + 1e-6
         self._emb: _Embedder | None = None
@@ -349,13 +354,23 @@ class RetrievalPredictor:
         return total, terms
 
     def __call__(self, query: PredictInput, body: Body | None = None) -> PatternPrediction:
-        from dwnb.pattern import pattern_from_dict
-
         t0 = time.perf_counter()
         d, terms = self.distances(query)
         order = np.argsort(d, kind="stable")[: self.k]
-        best = int(order[0])
-        pattern = pattern_from_dict(self.index.patterns[best], name=self.index.sample_ids[best])
+        neighbours = tuple({"sample_id": self.index.sample_ids[i], "class": self.index.classes[i],
+                            "distance": float(d[i])} for i in order)
+        # the alternatives (draped in turn where the best does not drape): the next neighbours
+        alternatives = tuple(self._prediction(int(i), body, terms, neighbours, rank + 2)
+                             for rank, i in enumerate(order[1:self.alternatives + 1]))
+        best = self._prediction(int(order[0]), body, terms, neighbours, 1)
+        best.info["seconds"] = time.perf_counter() - t0
+        return dataclasses.replace(best, alternatives=alternatives)
+
+    def _prediction(self, i: int, body: Body | None, terms: dict, neighbours: tuple, rank: int) -> PatternPrediction:
+        """Sample ``i``'s pattern scaled to ``body`` (height and girths, within x0.8-1.25)."""
+        from dwnb.pattern import pattern_from_dict
+
+        pattern = pattern_from_dict(self.index.patterns[i], name=self.index.sample_ids[i])
         factor = 1.0
         if body is not None:
             from dwnb.body import Shape, measure
@@ -363,16 +378,13 @@ class RetrievalPredictor:
             if not isinstance(body.shape, Shape):
                 raise ValueError(f"body: scaling to the body needs an anny body (a Shape), got a {body.model!r} body")
             m = measure(body.shape)
-            ratio_h = m.height / float(self.index.heights_cm[best])
-            ratio_g = (m.bust + m.waist + m.hips) / 3 / float(self.index.girths_cm[best])
+            ratio_h = m.height / float(self.index.heights_cm[i])
+            ratio_g = (m.bust + m.waist + m.hips) / 3 / float(self.index.girths_cm[i])
             factor = float(np.clip(np.sqrt(ratio_h * ratio_g), 0.8, 1.25))
             pattern = pattern.scaled(factor)
-        pattern.name = f"retrieved_{self.index.sample_ids[best]}"
-        neighbours = tuple({"sample_id": self.index.sample_ids[i], "class": self.index.classes[i],
-                            "distance": float(d[i])} for i in order)
+        pattern.name = f"retrieved_{self.index.sample_ids[i]}"
         return PatternPrediction(
-            pattern=pattern, garment_class=self.index.classes[best], method="retrieval baseline",
+            pattern=pattern, garment_class=self.index.classes[i], method="retrieval baseline",
             neighbours=neighbours, scale=factor,
-            info={"terms": {k: float(v[best]) for k, v in terms.items()}, "index_samples": len(self.index),
-                  "seconds": time.perf_counter() - t0,
+            info={"terms": {k: float(v[i]) for k, v in terms.items()}, "index_samples": len(self.index), "rank": rank,
                   "note": "retrieval baseline: the nearest training-split sample's pattern, not a learned prediction"})

@@ -9,9 +9,15 @@ estimate and the fitted body. It decodes greedily under the tokenizer's grammar,
 pattern is valid by construction (the decoder's repairs, if any, are listed), and
 reports its confidence: the geometric mean of the chosen tokens' probabilities, the
 CLASS token's probability and the least likely token's.
+
+It also decodes the best pattern of each of the next most probable classes (up to
+``candidates - 1`` of them, those the model gives at least ``min_alternative``): the
+prediction's ``alternatives``, best first, which the pipeline drapes in turn when the
+best prediction does not drape.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from pathlib import Path
@@ -40,7 +46,8 @@ class TransformerPredictor:
 
     name = "transformer"
 
-    def __init__(self, model: str | Path | None = None, threads: int | None = None):
+    def __init__(self, model: str | Path | None = None, threads: int | None = None, candidates: int = 3,
+                 min_alternative: float = 0.02):
         import torch
 
         from dwnb.predict.backbone import ImageEncoder
@@ -50,7 +57,11 @@ class TransformerPredictor:
         if model is None and not shipped_model_available():
             raise ValueError(f"{folder}: no shipped transformer in this install (train one with `dwnb train` "
                              "and pass its folder, or use the retrieval predictor)")
+        if candidates < 1:
+            raise ValueError(f"candidates: at least 1 (the best prediction), got {candidates}")
         self.folder = folder
+        self.candidates = int(candidates)
+        self.min_alternative = float(min_alternative)
         self.model = load_model(folder)
         self.encoder = ImageEncoder(batch_size=2)
         if threads:
@@ -93,8 +104,35 @@ class TransformerPredictor:
         t1 = time.perf_counter()
         with torch.no_grad():
             tokens, scores = self.model.generate_scored(photo, canonical, pose)
-        seq = tokens[0].tolist()
-        lp = scores[0].numpy()
+            runners_up = self._runner_up_classes(photo, canonical, pose, int(tokens[0, 1]))
+            alt_tokens, alt_scores = tokens[:0], scores[:0]
+            if runners_up:
+                k = len(runners_up)
+                canonical_k = None if canonical is None else canonical.expand(k, *canonical.shape[1:])
+                pose_k = None if pose is None else pose.expand(k, *pose.shape[1:])
+                alt_tokens, alt_scores = self.model.generate_scored(
+                    photo.expand(k, *photo.shape[1:]), canonical_k, pose_k, forced=torch.tensor(runners_up)[:, None])
+        info = {"model": str(self.folder), "seconds_features": t1 - t0,
+                "streams": {"canonical": canonical is not None and bool(canonical.abs().sum() > 0),
+                            "pose": query.pose is not None}}
+        alternatives = tuple(self._prediction(alt_tokens[i].tolist(), alt_scores[i].numpy(), body,
+                                              {**info, "rank": i + 2}) for i in range(len(runners_up)))
+        best = self._prediction(tokens[0].tolist(), scores[0].numpy(), body, {**info, "rank": 1})
+        best.info["seconds"] = time.perf_counter() - t0
+        return dataclasses.replace(best, alternatives=alternatives)
+
+    def _runner_up_classes(self, photo, canonical, pose, chosen: int) -> list[int]:
+        """CLASS tokens of the next most probable classes after ``chosen`` (at most
+        ``candidates - 1``, each with a probability of at least ``min_alternative``)."""
+        if self.candidates <= 1:
+            return []
+        t = self.model.tokenizer
+        probs = self.model.class_probabilities(photo, canonical, pose)[0].numpy()
+        order = [int(i) for i in np.argsort(-probs) if t.CLASS0 + int(i) != chosen]
+        return [t.CLASS0 + i for i in order[:self.candidates - 1] if probs[i] >= self.min_alternative]
+
+    def _prediction(self, seq: list[int], lp: np.ndarray, body: Body | None, info: dict) -> PatternPrediction:
+        """A decoded sequence and its token log-probabilities as a sized PatternPrediction."""
         lp = lp[np.isfinite(lp)]
         decoded = self.model.tokenizer.decode(seq, name="predicted")
         pattern = decoded.pattern
@@ -109,10 +147,7 @@ class TransformerPredictor:
         return PatternPrediction(
             pattern=pattern, garment_class=garment_class, method="fusion transformer",
             scale=float(sizing.get("scale", 1.0)),
-            info={"confidence": confidence, "sizing": sizing, "repairs": list(decoded.repairs), "model": str(self.folder),
-                  "seconds": time.perf_counter() - t0, "seconds_features": t1 - t0,
-                  "streams": {"canonical": canonical is not None and bool(canonical.abs().sum() > 0),
-                              "pose": query.pose is not None}})
+            info={**info, "confidence": confidence, "sizing": sizing, "repairs": list(decoded.repairs)})
 
 
 def _size(pattern, body: Body | None):

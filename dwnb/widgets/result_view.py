@@ -104,6 +104,9 @@ def _prediction_note(p: Any) -> str:
     retrieval baseline's nearest samples."""
     head = f'<div class="dwnb-prediction" style="font-size:12px"><b>{html.escape(p.method)}</b>: ' \
            f"{html.escape(p.garment_class)}"
+    if p.info.get("drape_fallback"):  # the best prediction did not drape: say which did and why
+        failed = "; ".join(f"{html.escape(f['class'])}: {html.escape(f['error'][:160])}" for f in p.info["drape_fallback"])
+        head += f" (candidate {p.info.get('rank')}: the better ones did not drape, {failed})"
     if "confidence" in p.info:
         c = p.info["confidence"]
         repairs = len(p.info.get("repairs", []))

@@ -110,3 +110,26 @@ def test_cached_decoding_matches_the_full_decoder(tok):
     assert torch.allclose(torch.stack(steps, 1), full, atol=1e-5)
     with pytest.raises(ValueError, match="max_len"):
         model.decode_step(memory, ids[:, 0], types[:, 0], panels[:, 0], c.max_len, caches)
+
+
+def test_forced_class_decodes_that_classes_pattern_and_the_class_distribution(tok):
+    torch.manual_seed(0)
+    c = dataclasses.replace(CONFIGS["tiny"])
+    model = FusionTransformer(c, tok).eval()
+    photo, canonical, pose, *_ = _batch(tok, c)
+    probs = model.class_probabilities(photo, canonical, pose)
+    assert probs.shape == (2, len(tok.classes)) and torch.allclose(probs.sum(1), torch.ones(2))
+    forced = torch.tensor([[tok.CLASS0 + tok.classes.index("skirt_4_panels")],
+                           [tok.CLASS0 + tok.classes.index("wb_pants_straight")]])
+    with torch.no_grad():
+        out, scores = model.generate_scored(photo, canonical, pose, forced=forced)
+    for b, k in enumerate(("skirt_4_panels", "wb_pants_straight")):
+        d = tok.decode(out[b].tolist())
+        d.pattern.validate()
+        # untrained values: the decoder may drop a crossing panel (a stated repair); the rest is the class's
+        assert d.garment_class == k and set(d.pattern.panels) <= set(load_template(k).panels)
+        assert len(d.pattern.panels) + sum("dropped" in r for r in d.repairs) >= len(load_template(k).panels)
+        # the forced token is scored as the model rates it
+        assert np.isclose(float(scores[b, 0].exp()), float(probs[b, tok.classes.index(k)]), rtol=1e-4)
+    with pytest.raises(ValueError, match="grammar does not allow"):
+        model.generate_scored(photo, canonical, pose, forced=torch.tensor([[tok.EOS], [tok.EOS]]))

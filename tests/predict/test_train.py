@@ -131,7 +131,7 @@ def test_transformer_predictor_gives_a_valid_pattern_with_its_confidence(data, t
     from dwnb.predict.transformer import TransformerPredictor
 
     out, _ = trained
-    predictor = TransformerPredictor(out)
+    predictor = TransformerPredictor(out, min_alternative=0.0)  # every runner-up class, however unlikely
     ex = next(examples(data, "val"))
     p = predictor(ex.query, ex.body)
     p.pattern.validate()  # decoded under the grammar: a valid pattern whatever the weights
@@ -140,6 +140,17 @@ def test_transformer_predictor_gives_a_valid_pattern_with_its_confidence(data, t
     assert c["tokens"] >= 10 and p.method == "fusion transformer"
     report = _prediction_report(p)
     assert report["confidence"]["tokens"] == c["tokens"] and "repairs" in report
+    # the alternatives: the best pattern of each runner-up class, in order of the class's probability
+    classes = [p.garment_class] + [a.garment_class for a in p.alternatives]
+    assert len(p.alternatives) == 2 and len(set(classes)) == 3 and report["alternatives"] == classes[1:]
+    probs = [a.info["confidence"]["class_probability"] for a in p.alternatives]
+    assert probs == sorted(probs, reverse=True)
+    assert [a.info["rank"] for a in p.alternatives] == list(range(2, 2 + len(p.alternatives)))
+    for a in p.alternatives:
+        a.pattern.validate()
+    assert TransformerPredictor(out, candidates=1)(ex.query, ex.body).alternatives == ()
+    with pytest.raises(ValueError, match="candidates: at least 1"):
+        TransformerPredictor(out, candidates=0)
     with pytest.raises(ValueError, match="photo and its garment mask"):
         predictor(type(ex.query)(canonical=ex.query.canonical, canonical_mask=ex.query.canonical_mask), ex.body)
     with pytest.raises(ValueError, match="not a dwnb model"):
