@@ -226,6 +226,7 @@ class PatternTokenizer:
         self.ROT0 = self.TRANS0 + TRANSLATION.count
         self.vocab_size = self.ROT0 + ROTATION.count
         self._skeletons: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self._frames: dict[str, str] = {}
 
     # --- vocabulary ------------------------------------------------------------------
     def skeleton(self, garment_class: str) -> tuple[np.ndarray, np.ndarray]:
@@ -461,4 +462,18 @@ class PatternTokenizer:
                 repairs.append(f"seam tag {tag}: on {len(refs)} edges, the first two sewn")
             stitches.append(Stitch(refs[0], refs[1]))
         pattern = Pattern(built, stitches, name=name)
+        if garment_class is not None and self._design_frame(garment_class):
+            # the values are in the class template's body frame (NeuralTailor's): the drape
+            # places the panels, and poses the body, by it
+            pattern.properties["design_frame"] = self._design_frame(garment_class)
         return Decoded(pattern, tuple(repairs), garment_class)
+
+    def _design_frame(self, garment_class: str) -> str:
+        """The body frame of ``garment_class``'s template ('' for a class without one)."""
+        from dwnb.pattern.templates import TEMPLATE_CLASSES, load_template
+
+        if garment_class not in self._frames:
+            template = load_template(garment_class) if garment_class in TEMPLATE_CLASSES else None
+            self._frames[garment_class] = "" if template is None else str(
+                template.properties.get("design_frame", template.source_format))
+        return self._frames[garment_class]

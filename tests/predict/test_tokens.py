@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from dwnb.drape.placement import design_frame, design_pose
 from dwnb.pattern.templates import TEMPLATE_CLASSES, load_template, sample_design
 from dwnb.predict.tokens import TYPES, Grammar, PatternTokenizer
 
@@ -33,6 +34,8 @@ def _check_round_trip(tok, pattern, garment_class):
     assert worst_cm <= 0.3 and worst_deg <= 0.5, (worst_cm, worst_deg)
     seams = lambda p: {frozenset([(s.a.panel, s.a.edge), (s.b.panel, s.b.edge)]) for s in p.stitches}  # noqa: E731
     assert seams(q) == seams(pattern)
+    # the drape places the panels, and poses the body, in the pattern's body frame: kept
+    assert design_frame(q) == design_frame(pattern) == "neuraltailor" and design_pose(q) == design_pose(pattern)
     return ids, types
 
 
@@ -43,6 +46,22 @@ def test_round_trip_within_0_3_cm_and_0_5_degrees(tok, garment_class):
     for k in range(2):  # sampled designs, one of them graded up as the dataset sizes them
         design = sample_design(template, np.random.default_rng(100 + k)).pattern
         _check_round_trip(tok, design.scaled(1.4) if k == 0 else design, garment_class)
+
+
+def test_a_saved_design_keeps_its_frame_through_the_tokens(tok, tmp_path):
+    """The dataset saves its designs as GarmentCode JSON with the NeuralTailor frame as a
+    property; the decoded pattern is in that frame too (a fresh Pattern would default
+    to GarmentCode's, and the drape would place its panels elsewhere)."""
+    from dwnb.pattern import load_pattern
+
+    design = sample_design(load_template("tee_sleeveless"), np.random.default_rng(7)).pattern
+    design.save(tmp_path / "p.json")
+    saved = load_pattern(tmp_path / "p.json")
+    assert saved.source_format == "garmentcode" and design_frame(saved) == "neuraltailor"
+    _check_round_trip(tok, saved, "tee_sleeveless")
+    d = tok.decode(tok.encode(saved, "tee_sleeveless")[0])
+    d.pattern.save(tmp_path / "q.json")
+    assert design_frame(load_pattern(tmp_path / "q.json")) == "neuraltailor"
 
 
 def test_types_follow_the_grammar(tok):
