@@ -2,9 +2,10 @@
 same split of a generated dataset (dwnb.predict.evaluate, METRICS.md's metrics).
 
     python benchmarks/accuracy.py --data DIR --model DIR [--ablations DIR] [--splits test,val]
-        [--inputs truth,estimated] [--json FILE]
+        [--inputs truth,estimated] [--compare NAME=DIR ...] [--json FILE]
 
 --model is the transformer to compare with the baselines (default the shipped one);
+--compare NAME=DIR ... adds other transformers (the previous model) to the same tables;
 --ablations a folder holding abl_full, abl_no_canonical, abl_no_pose, abl_no_fusion
 (each a `dwnb train` output, trained for the same steps: `dwnb train --ablation ...`).
 Retrieval indexes the dataset's training split; majority answers its most common class.
@@ -39,6 +40,8 @@ def main() -> None:
     ap.add_argument("--data", type=Path, required=True)
     ap.add_argument("--model", type=Path, default=None)
     ap.add_argument("--ablations", type=Path, default=None)
+    ap.add_argument("--compare", nargs="*", default=[], metavar="NAME=DIR",
+                    help="more transformers in the same tables (e.g. the previous model)")
     ap.add_argument("--splits", default="test,val")
     ap.add_argument("--inputs", default="truth")
     ap.add_argument("--json", type=Path, default=None)
@@ -48,6 +51,9 @@ def main() -> None:
     runs: list[tuple[str, object]] = [("transformer", make_predictor("transformer", model=args.model)),
                                       ("retrieval", make_predictor("retrieval", dataset=args.data)),
                                       ("majority", make_predictor("majority", dataset=args.data))]
+    for item in args.compare:
+        name, _, folder = item.partition("=")
+        runs.append((f"transformer: {name}", make_predictor("transformer", model=Path(folder))))
     if args.ablations:
         for name in ("full", "no_canonical", "no_pose", "no_fusion"):
             folder = args.ablations / f"abl_{name}"

@@ -3,7 +3,8 @@ benchmarks/real_photos/ (photos.json: public photos with their licences, each ga
 labelled with the nearest of the 12 classes), with each predictor on the same
 segmented garment.
 
-    python benchmarks/real_photos.py [--predictors transformer,retrieval] [--model DIR] [--json FILE]
+    python benchmarks/real_photos.py [--predictors transformer,retrieval] [--model DIR]
+        [--compare NAME=DIR ...] [--json FILE]
 
 A photo the pipeline refuses (no person found, too few landmarks, no garment) counts as
 wrong for every predictor. The pipeline predicts one garment a photo today (the upper
@@ -22,19 +23,24 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent / "real_photos"
 
 
-def predictors(names: list[str], model: Path | None) -> dict:
+def predictors(names: list[str], model: Path | None, compare: list[str] = ()) -> dict:
     out = {}
     for name in names:
         if name == "transformer":
             from dwnb.predict.transformer import TransformerPredictor
 
-            out[name] = TransformerPredictor(model)
+            out[name] = TransformerPredictor(model, candidates=1)
         elif name == "retrieval":
             from dwnb.predict.retrieval import RetrievalPredictor
 
             out[name] = RetrievalPredictor()
         else:
             raise SystemExit(f"unknown predictor {name!r}")
+    for item in compare:  # other transformers (the previous model) on the same garments
+        from dwnb.predict.transformer import TransformerPredictor
+
+        name, _, folder = item.partition("=")
+        out[f"transformer: {name}"] = TransformerPredictor(folder, candidates=1)
     return out
 
 
@@ -67,10 +73,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--predictors", default="transformer,retrieval")
     ap.add_argument("--model", type=Path, default=None)
+    ap.add_argument("--compare", nargs="*", default=[], metavar="NAME=DIR")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
     photos = json.loads((ROOT / "photos.json").read_text())
-    preds = predictors(args.predictors.split(","), args.model)
+    preds = predictors(args.predictors.split(","), args.model, args.compare)
     rows = []
     for k, photo in enumerate(photos, 1):
         r = run_photo(photo, preds)

@@ -201,7 +201,7 @@ def make_predictor(name: str, dataset: str | Path | None = None, model: str | Pa
     if name == "transformer":
         from dwnb.predict.transformer import TransformerPredictor
 
-        return TransformerPredictor(model)
+        return TransformerPredictor(model, candidates=1)  # the best prediction is scored, not its alternatives
     if name == "retrieval":
         from dwnb.predict.retrieval import RetrievalPredictor, build_index
 
