@@ -19,7 +19,11 @@ concatenated, the paper's ablation); the decoder cross-attends to the result.
 Loss: cross-entropy on the next token plus ``value_weight`` times the squared error of
 each value token's expected value under the softmax over its own bins (in units of
 ``value_scale``: cm or degrees over 10), which the cross-entropy alone does not see
-(a bin off by one costs as much as one off by a hundred).
+(a bin off by one costs as much as one off by a hundred), plus ``class_weight`` times
+the cross-entropy of the CLASS token alone (a mean over the sequences): it decides every
+structural token after it, but is one of ~150 tokens in the mean, and a model trained
+without this term learned the values and ignored the image for the class (it answered
+the commonest class for every example, training ones included; docs/accuracy.md).
 """
 from __future__ import annotations
 
@@ -59,6 +63,7 @@ class ModelConfig:
     fusion: bool = True
     value_weight: float = 0.1        # lambda (module doc); see docs/accuracy.md for how it was chosen
     value_scale: float = 10.0        # cm / degrees per unit of the value loss
+    class_weight: float = 1.0        # weight of the CLASS token's own cross-entropy (module doc)
     structured: bool = True          # decode under the class template's structure (tokens.py)
 
 
@@ -296,6 +301,9 @@ class FusionTransformer(nn.Module):
         ce = F.cross_entropy(logits.reshape(-1, logits.shape[-1]), targets.reshape(-1),
                              ignore_index=self.tokenizer.PAD)
         loss = ce + self.config.value_weight * self._value_loss(logits, targets, target_types)
+        is_class = target_types == TYPES.index("class")
+        if self.config.class_weight and bool(is_class.any()):
+            loss = loss + self.config.class_weight * F.cross_entropy(logits[is_class], targets[is_class])
         return logits, loss
 
     def _value_loss(self, logits: torch.Tensor, targets: torch.Tensor, target_types: torch.Tensor) -> torch.Tensor:

@@ -133,3 +133,19 @@ def test_forced_class_decodes_that_classes_pattern_and_the_class_distribution(to
         assert np.isclose(float(scores[b, 0].exp()), float(probs[b, tok.classes.index(k)]), rtol=1e-4)
     with pytest.raises(ValueError, match="grammar does not allow"):
         model.generate_scored(photo, canonical, pose, forced=torch.tensor([[tok.EOS], [tok.EOS]]))
+
+
+def test_the_class_token_has_its_own_loss_term(tok):
+    """class_weight adds the CLASS token's cross-entropy (a mean over sequences) to the loss."""
+    torch.manual_seed(0)
+    c = dataclasses.replace(CONFIGS["tiny"], dropout=0.0)
+    model = FusionTransformer(c, tok).eval()
+    photo, canonical, pose, ids, types, panels = _batch(tok, c)
+    args = (photo, canonical, pose, ids[:, :-1], types[:, :-1], panels[:, :-1], ids[:, 1:], types[:, 1:])
+    logits, with_class = model(*args)
+    model.config.class_weight = 0.0
+    _, without = model(*args)
+    model.config.class_weight = 1.0
+    # the CLASS token is the first target (after BOS)
+    expected = torch.nn.functional.cross_entropy(logits[:, 0], ids[:, 1])
+    assert torch.isclose(with_class - without, expected, rtol=1e-5)
