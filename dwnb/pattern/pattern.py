@@ -106,11 +106,15 @@ class Pattern:
         return self
 
     # -- copies and comparison ---------------------------------------------------
-    def copy(self) -> "Pattern":
+    def copy(self, share_influences: bool = False) -> "Pattern":
+        """An independent copy. ``share_influences``: each parameter's dict is copied
+        (its value can be set) but its influence lists are shared with this pattern's,
+        to be read only (``apply_parameters``, called many times a projection)."""
         new = _copy.copy(self)
         new.panels = {k: p.copy() for k, p in self.panels.items()}
         new.stitches = list(self.stitches)
-        new.parameters = _copy.deepcopy(self.parameters)
+        new.parameters = {k: dict(v) for k, v in self.parameters.items()} if share_influences \
+            else _copy.deepcopy(self.parameters)
         new.parameter_order = list(self.parameter_order)
         new.constraints = _copy.deepcopy(self.constraints)
         new.constraint_order = None if self.constraint_order is None else list(self.constraint_order)

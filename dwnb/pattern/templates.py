@@ -38,7 +38,7 @@ import numpy as np
 from dwnb.pattern import Pattern, PatternError, load_pattern
 
 __all__ = ["TEMPLATE_CLASSES", "load_template", "apply_parameters", "sample_parameters", "sample_design",
-           "DesignSample", "SamplingReport", "sample_designs", "seam_ratio_drift"]
+           "DesignSample", "SamplingReport", "sample_designs", "seam_ratio_drift", "rejection_reason"]
 
 DATA = Path(__file__).resolve().parent.parent / "data" / "patterns" / "neuraltailor"
 
@@ -134,7 +134,7 @@ def apply_parameters(template: Pattern, values: dict) -> Pattern:
     unknown = set(values) - set(template.parameters)
     if unknown:
         raise ValueError(f"values: unknown parameters {sorted(unknown)} (template has {sorted(template.parameters)})")
-    out = template.copy()
+    out = template.copy(share_influences=True)  # the influences are only read below
     cm_per_unit = 100.0 / float(template.properties.get("units_in_meter", 100))
     for name in template.parameter_order:
         spec = template.parameters[name]
@@ -222,7 +222,9 @@ class DesignSample:
     rejected: Counter = field(default_factory=Counter)
 
 
-def _rejection(template: Pattern, pattern: Pattern) -> str | None:
+def rejection_reason(template: Pattern, pattern: Pattern) -> str | None:
+    """Why the sampler rejects ``pattern`` as a design of ``template`` (self_intersecting,
+    degenerate, invalid, seam_ratio), or None where it is a valid design."""
     problems = pattern.problems()
     if problems:
         text = problems[0].detail
@@ -246,7 +248,7 @@ def sample_design(template: Pattern, rng: np.random.Generator, max_tries: int = 
         except (PatternError, ZeroDivisionError, FloatingPointError):
             rejected["invalid"] += 1
             continue
-        reason = _rejection(template, pattern)
+        reason = rejection_reason(template, pattern)
         if reason is None:
             return DesignSample(template.name, pattern, values, tries, rejected)
         rejected[reason] += 1

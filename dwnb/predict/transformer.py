@@ -10,6 +10,11 @@ pattern is valid by construction (the decoder's repairs, if any, are listed), an
 reports its confidence: the geometric mean of the chosen tokens' probabilities, the
 CLASS token's probability and the least likely token's.
 
+A decoded pattern whose seams do not match as its class's do (or that lost a panel to a
+repair) is projected onto the class's design space (``project="auto"``; ``"always"``,
+``"never"``): the nearest template design with its parameters in range, scaled
+(``dwnb.predict.project``), recorded in ``info["projection"]``.
+
 It also decodes the best pattern of each of the next most probable classes (up to
 ``candidates - 1`` of them, those the model gives at least ``min_alternative``): the
 prediction's ``alternatives``, best first, which the pipeline drapes in turn when the
@@ -27,7 +32,10 @@ import numpy as np
 from dwnb.body import Body
 from dwnb.stages import PatternPrediction, PredictInput
 
-__all__ = ["TransformerPredictor", "SHIPPED_MODEL", "shipped_model_available"]
+__all__ = ["TransformerPredictor", "SHIPPED_MODEL", "shipped_model_available", "PROJECT_MODES"]
+
+#: when a prediction is projected onto its class's design space (dwnb.predict.project)
+PROJECT_MODES = ("auto", "always", "never")
 
 SHIPPED_MODEL = Path(__file__).resolve().parent.parent / "data" / "models" / "transformer"
 
@@ -47,7 +55,7 @@ class TransformerPredictor:
     name = "transformer"
 
     def __init__(self, model: str | Path | None = None, threads: int | None = None, candidates: int = 3,
-                 min_alternative: float = 0.02):
+                 min_alternative: float = 0.02, project: str = "auto"):
         import torch
 
         from dwnb.predict.backbone import ImageEncoder
@@ -57,6 +65,9 @@ class TransformerPredictor:
         if model is None and not shipped_model_available():
             raise ValueError(f"{folder}: no shipped transformer in this install (train one with `dwnb train` "
                              "and pass its folder, or use the retrieval predictor)")
+        if project not in PROJECT_MODES:
+            raise ValueError(f"project: expected one of {', '.join(PROJECT_MODES)}, got {project!r}")
+        self.project = project
         if candidates < 1:
             raise ValueError(f"candidates: at least 1 (the best prediction), got {candidates}")
         self.folder = folder
@@ -138,6 +149,7 @@ class TransformerPredictor:
         pattern = decoded.pattern
         garment_class = decoded.garment_class or "unknown"
         pattern.name = f"transformer_{garment_class}"
+        pattern, projection = self._project(pattern, garment_class)
         pattern, sizing = _size(pattern, body)
         # the CLASS token follows BOS: its probability is the first score
         confidence = {"mean_token_probability": float(math.exp(lp.mean())) if len(lp) else 0.0,
@@ -147,7 +159,23 @@ class TransformerPredictor:
         return PatternPrediction(
             pattern=pattern, garment_class=garment_class, method="fusion transformer",
             scale=float(sizing.get("scale", 1.0)),
-            info={**info, "confidence": confidence, "sizing": sizing, "repairs": list(decoded.repairs)})
+            info={**info, "confidence": confidence, "sizing": sizing, "repairs": list(decoded.repairs),
+                  "projection": projection})
+
+    def _project(self, pattern, garment_class: str):
+        """``pattern`` onto its class's design space (``dwnb.predict.project``): always, never,
+        or (auto) where it is not sewable as its class intends; and the record of it."""
+        from dwnb.pattern.templates import TEMPLATE_CLASSES
+        from dwnb.predict.project import needs_projection, project_pattern
+
+        if self.project == "never" or garment_class not in TEMPLATE_CLASSES:
+            return pattern, {"applied": False, "why": "not asked" if self.project == "never" else "no template"}
+        reason = needs_projection(pattern, garment_class)
+        if self.project == "auto" and reason is None:
+            return pattern, {"applied": False, "why": "the prediction is sewable as decoded"}
+        projection = project_pattern(pattern, garment_class)
+        record = projection.to_dict() | {"reason": reason or "always"}
+        return (projection.pattern if projection.applied else pattern), record
 
 
 def _size(pattern, body: Body | None):

@@ -151,6 +151,17 @@ def test_transformer_predictor_gives_a_valid_pattern_with_its_confidence(data, t
     assert TransformerPredictor(out, candidates=1)(ex.query, ex.body).alternatives == ()
     with pytest.raises(ValueError, match="candidates: at least 1"):
         TransformerPredictor(out, candidates=0)
+    # projection onto the class's design space: recorded either way; "always" gives a design of the class
+    assert "applied" in p.info["projection"]
+    with pytest.raises(ValueError, match="project: expected one of"):
+        TransformerPredictor(out, project="sometimes")
+    from dwnb.predict.project import needs_projection
+
+    q = TransformerPredictor(out, candidates=1, project="always")(ex.query, ex.body)
+    if q.info["projection"]["applied"]:
+        assert needs_projection(q.pattern, q.garment_class) is None
+    else:  # a barely trained model's pattern may match no design (edges merged by a repair): said why
+        assert "not valid" in q.info["projection"]["why"] or "no panel" in q.info["projection"]["why"]
     with pytest.raises(ValueError, match="photo and its garment mask"):
         predictor(type(ex.query)(canonical=ex.query.canonical, canonical_mask=ex.query.canonical_mask), ex.body)
     with pytest.raises(ValueError, match="not a dwnb model"):
