@@ -2,7 +2,7 @@
 same split of a generated dataset (dwnb.predict.evaluate, METRICS.md's metrics).
 
     python benchmarks/accuracy.py --data DIR --model DIR [--ablations DIR] [--splits test,val]
-        [--inputs truth,estimated] [--compare NAME=DIR ...] [--json FILE]
+        [--inputs truth,estimated] [--no-baselines] [--projections] [--compare NAME=DIR ...] [--json FILE]
 
 --model is the transformer to compare with the baselines (default the shipped one);
 --compare NAME=DIR ... adds other transformers (the previous model) to the same tables;
@@ -40,6 +40,9 @@ def main() -> None:
     ap.add_argument("--data", type=Path, required=True)
     ap.add_argument("--model", type=Path, default=None)
     ap.add_argument("--ablations", type=Path, default=None)
+    ap.add_argument("--no-baselines", action="store_true", help="transformers only (no retrieval, no majority)")
+    ap.add_argument("--projections", action="store_true",
+                    help="also the transformer with its predictions projected always and never")
     ap.add_argument("--compare", nargs="*", default=[], metavar="NAME=DIR",
                     help="more transformers in the same tables (e.g. the previous model)")
     ap.add_argument("--splits", default="test,val")
@@ -48,9 +51,13 @@ def main() -> None:
     args = ap.parse_args()
     from dwnb.predict.evaluate import evaluate, examples, make_predictor
 
-    runs: list[tuple[str, object]] = [("transformer", make_predictor("transformer", model=args.model)),
-                                      ("retrieval", make_predictor("retrieval", dataset=args.data)),
-                                      ("majority", make_predictor("majority", dataset=args.data))]
+    runs: list[tuple[str, object]] = [("transformer", make_predictor("transformer", model=args.model))]
+    if not args.no_baselines:
+        runs += [("retrieval", make_predictor("retrieval", dataset=args.data)),
+                 ("majority", make_predictor("majority", dataset=args.data))]
+    if args.projections:
+        for mode in ("never", "always"):
+            runs.append((f"transformer, projection {mode}", make_predictor("transformer", model=args.model, project=mode)))
     for item in args.compare:
         name, _, folder = item.partition("=")
         runs.append((f"transformer: {name}", make_predictor("transformer", model=Path(folder))))
@@ -70,7 +77,7 @@ def main() -> None:
                 r = evaluate(args.data, predictor, split=split, inputs=inputs, prepared=prepared)
                 out[f"{inputs}/{split}/{name}"] = r
                 print(row(name, r["overall"]), flush=True)
-            for name in ("transformer", "retrieval"):
+            for name in [n for n in ("transformer", "retrieval") if f"{inputs}/{split}/{n}" in out]:
                 print(f"\nper class, {name}:\n\n" + HEAD.replace("predictor", "class") + "\n|" + " --- |" * (len(KEYS) + 2))
                 for k, m in out[f"{inputs}/{split}/{name}"]["per_class"].items():
                     print(row(k, m))

@@ -21,6 +21,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--data", type=Path, required=True, metavar="DIR", help="dataset (dwnb dataset generate, layout 2)")
     p.add_argument("--split", default="test", choices=("test", "val", "train", "all"))
     p.add_argument("--predictor", default="transformer", choices=PREDICTORS)
+    p.add_argument("--project", choices=("auto", "always", "never"), default="auto",
+                   help="transformer: project predictions onto the class's design space (default auto: where "
+                        "their seams do not match as the class's do)")
     p.add_argument("--model", type=Path, default=None, metavar="DIR",
                    help="the transformer's folder (dwnb train --out; default the shipped model)")
     p.add_argument("--train-data", type=Path, default=None, metavar="DIR",
@@ -58,7 +61,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.predictor != "transformer" and args.model is not None:
         raise ValueError("--model: only the transformer predictor takes a model folder")
-    predictor = make_predictor(args.predictor, dataset=args.train_data or args.data, model=args.model)
+    predictor = make_predictor(args.predictor, dataset=args.train_data or args.data, model=args.model,
+                               project=args.project)
 
     def bar(n: int, sample_id: str) -> None:
         if sys.stderr.isatty():

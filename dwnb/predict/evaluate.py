@@ -194,14 +194,16 @@ class MajorityPredictor:
                                  method="majority baseline", info={"class_counts": self.counts})
 
 
-def make_predictor(name: str, dataset: str | Path | None = None, model: str | Path | None = None) -> Predictor:
-    """A predictor by name: ``transformer`` (``model`` or the shipped one), ``retrieval``
+def make_predictor(name: str, dataset: str | Path | None = None, model: str | Path | None = None,
+                   project: str = "auto") -> Predictor:
+    """A predictor by name: ``transformer`` (``model`` or the shipped one; ``project`` as
+    TransformerPredictor's), ``retrieval``
     (an index of ``dataset``'s training split, or the shipped index without one),
     ``majority`` (from ``dataset``'s training split)."""
     if name == "transformer":
         from dwnb.predict.transformer import TransformerPredictor
 
-        return TransformerPredictor(model, candidates=1)  # the best prediction is scored, not its alternatives
+        return TransformerPredictor(model, candidates=1, project=project)  # the best prediction is scored
     if name == "retrieval":
         from dwnb.predict.retrieval import RetrievalPredictor, build_index
 
