@@ -462,10 +462,11 @@ class PatternTokenizer:
                 repairs.append(f"seam tag {tag}: on {len(refs)} edges, the first two sewn")
             stitches.append(Stitch(refs[0], refs[1]))
         pattern = Pattern(built, stitches, name=name)
-        if garment_class is not None and self._design_frame(garment_class):
-            # the values are in the class template's body frame (NeuralTailor's): the drape
-            # places the panels, and poses the body, by it
-            pattern.properties["design_frame"] = self._design_frame(garment_class)
+        # the values are in the class template's body frame (NeuralTailor's): the drape
+        # places the panels, and poses the body, by it
+        frame = self._design_frame(garment_class) if garment_class is not None else ""
+        if frame:
+            pattern.properties["design_frame"] = frame
         return Decoded(pattern, tuple(repairs), garment_class)
 
     def _design_frame(self, garment_class: str) -> str:
