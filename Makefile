@@ -83,12 +83,12 @@ data: install
 # (completed first), then `dwnb train` for MODEL_STEPS steps of the cpu config from
 # MODEL_SEED, resumable (MODEL_TMP keeps the optimiser state); the weights, config and
 # model card are copied into the package. The recipe of the shipped one: its MODEL_CARD.md.
-MODEL_STEPS ?= 2000
+MODEL_STEPS ?= 1000
 MODEL_SEED ?= 0
 MODEL_TMP ?= $(HOME)/dwnb-data/model
 model: install
 	nice -n 10 $(VENV)/bin/dwnb train --data $(DATA_OUT) --cache $(DATA_OUT)/cache --out $(MODEL_TMP) \
-	  --steps $(MODEL_STEPS) --seed $(MODEL_SEED) --threads 2
+	  --steps $(MODEL_STEPS) --val-every 250 --seed $(MODEL_SEED) --threads 1
 	mkdir -p dwnb/data/models/transformer
 	cp $(MODEL_TMP)/model.safetensors $(MODEL_TMP)/config.json $(MODEL_TMP)/MODEL_CARD.md dwnb/data/models/transformer/
 

@@ -25,6 +25,7 @@ returns False raises Cancelled.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import json
 import time
 from dataclasses import dataclass, field
@@ -163,7 +164,7 @@ def _prediction_report(p: PatternPrediction) -> dict:
     if "seconds" in p.info:
         out["seconds"] = round(float(p.info["seconds"]), 3)
     if p.alternatives:
-        out["alternatives"] = [a.garment_class for a in p.alternatives]
+        out["alternatives"] = p.alternative_classes
     if "drape_fallback" in p.info:  # the best prediction did not drape; this one did
         out["rank"] = p.info.get("rank")
         out["drape_fallback"] = list(p.info["drape_fallback"])
@@ -336,7 +337,8 @@ class _Run:
         drapes (every error in ``errors["drape"]``)."""
         before = self.errors.get("drape")
         failed: list[dict] = []
-        for candidate in (prediction, *prediction.alternatives):
+        # the alternatives are iterated only once the best has failed: lazy ones are made then
+        for candidate in itertools.chain((prediction,), prediction.alternatives):
             draped = self.drape(draper, candidate.pattern, body)
             if draped is not None:
                 if failed:

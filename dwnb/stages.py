@@ -18,8 +18,9 @@ Each stage is any callable that matches its Protocol, so a user can replace one
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Callable, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Callable, Protocol, overload, runtime_checkable
 
 import numpy as np
 
@@ -34,7 +35,7 @@ if TYPE_CHECKING:
     from dwnb.canonicalise.warp import CanonicalWarp
 
 __all__ = ["BodyFit", "Cancelled", "CanonicalImage", "Canonicaliser", "DrapeReport", "DrapeResult", "Draper",
-           "Fitter", "GarmentResult", "GarmentTexture", "PatternPrediction", "PipelineError", "PoseEstimate",
+           "Fitter", "GarmentResult", "GarmentTexture", "LazyAlternatives", "PatternPrediction", "PipelineError", "PoseEstimate",
            "PoseEstimator", "PredictInput", "Predictor", "Progress", "Segmentation", "Segmenter"]
 
 # progress(stage, k, total) before each stage (and within long ones); returning False cancels
@@ -150,8 +151,8 @@ class PatternPrediction:
     scale          the uniform scale applied to fit the body (1: none)
     info           predictor details (distance terms, timings, a note on what the method is)
     alternatives   the next-best predictions, best first (the transformer: the best pattern
-                   of each runner-up class); the pipeline drapes them in turn when this one
-                   does not drape
+                   of each runner-up class, as LazyAlternatives: made on first use); the
+                   pipeline drapes them in turn when this one does not drape
     """
 
     pattern: Pattern
@@ -160,7 +161,59 @@ class PatternPrediction:
     neighbours: tuple = ()
     scale: float = 1.0
     info: dict = field(default_factory=dict)
-    alternatives: tuple["PatternPrediction", ...] = ()
+    alternatives: Sequence["PatternPrediction"] = ()
+
+    @property
+    def alternative_classes(self) -> list[str]:
+        """The alternatives' classes, best first, without making the lazy ones."""
+        classes = getattr(self.alternatives, "classes", None)
+        return list(classes) if classes is not None else [a.garment_class for a in self.alternatives]
+
+
+class LazyAlternatives(Sequence["PatternPrediction"]):
+    """A prediction's alternatives made only when first asked for (most drapes never
+    need them): ``classes`` are known up front; ``make()`` returns every prediction, in
+    the same order, and is called at most once."""
+
+    def __init__(self, classes: Sequence[str], make: Callable[[], Sequence["PatternPrediction"]]):
+        self.classes = tuple(classes)
+        self._make: Callable[[], Sequence[PatternPrediction]] | None = make
+        self._made: tuple[PatternPrediction, ...] | None = None
+
+    @property
+    def made(self) -> bool:
+        """Whether the predictions exist yet."""
+        return self._made is not None
+
+    def _all(self) -> tuple["PatternPrediction", ...]:
+        if self._made is None:
+            assert self._make is not None
+            made = tuple(self._make())
+            if [p.garment_class for p in made] != list(self.classes):
+                raise RuntimeError(f"alternatives: made {[p.garment_class for p in made]}, announced "
+                                   f"{list(self.classes)}")
+            self._made, self._make = made, None
+        return self._made
+
+    def __len__(self) -> int:
+        return len(self.classes)
+
+    @overload
+    def __getitem__(self, i: int) -> "PatternPrediction": ...
+
+    @overload
+    def __getitem__(self, i: slice) -> Sequence["PatternPrediction"]: ...
+
+    def __getitem__(self, i):
+        return self._all()[i]
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, Sequence):
+            return len(self) == len(other) and (len(self) == 0 or tuple(self._all()) == tuple(other))
+        return NotImplemented
+
+    def __repr__(self) -> str:
+        return f"LazyAlternatives({list(self.classes)}, made={self.made})"
 
 
 @runtime_checkable

@@ -170,3 +170,42 @@ def test_a_prediction_that_does_not_drape_falls_back_to_its_alternatives():
     run.errors["drape"] = "the first garment's error"
     run.drape_prediction(draper, best, None)
     assert run.errors["drape"] == "the first garment's error"
+
+
+def test_lazy_alternatives_are_made_once_and_only_when_the_fallback_needs_them():
+    """The transformer's alternatives are decoded only when the best does not drape; the
+    report lists their classes without making them; they are made at most once."""
+    from dwnb.errors import PipelineError
+    from dwnb.pattern.templates import load_template
+    from dwnb.pipeline import _prediction_report, _Run
+    from dwnb.stages import LazyAlternatives, PatternPrediction
+
+    calls = []
+
+    def make():
+        calls.append(1)
+        return [PatternPrediction(load_template(k), k, "test", info={"rank": r})
+                for r, k in ((2, "skirt_2_panels"), (3, "wb_pants_straight"))]
+
+    def best():
+        return PatternPrediction(load_template("tee"), "tee", "test",
+                                 alternatives=LazyAlternatives(["skirt_2_panels", "wb_pants_straight"], make))
+
+    p = best()
+    assert _prediction_report(p)["alternatives"] == ["skirt_2_panels", "wb_pants_straight"] and not calls
+    assert len(p.alternatives) == 2 and not p.alternatives.made
+    chosen, draped = _Run(None).drape_prediction(lambda pattern, body, progress=None: "draped", p, None)
+    assert draped == "draped" and chosen is p and not calls  # the best draped: nothing else decoded
+
+    def draper(pattern, body, progress=None):
+        if pattern.name == "tee":
+            raise PipelineError("drape", "tee does not fit")
+        return "draped"
+
+    p = best()
+    chosen, draped = _Run(None).drape_prediction(draper, p, None)
+    assert chosen.garment_class == "skirt_2_panels" and calls == [1]
+    assert [a.garment_class for a in p.alternatives] == p.alternative_classes and calls == [1]  # made once
+    bad = LazyAlternatives(["tee"], make)  # a maker that does not keep its announcement is an error
+    with pytest.raises(RuntimeError, match="announced"):
+        bad[0]

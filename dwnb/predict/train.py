@@ -257,4 +257,12 @@ def _model_card(out: Path, cache, tc: TrainConfig, c: ModelConfig, metrics: dict
         "| --- | --- |",
     ]
     lines += [f"| {k} | {v:.4g} |" for k, v in metrics.items() if isinstance(v, float)]
+    lines += ["", "## The designs of the cache, by split", "",
+              "Generation is deterministic per sample id (`dwnb dataset generate --seed` as above), so these "
+              "ids reproduce the training data; the model never saw a view of a val or test design.", ""]
+    by_split: dict[str, set] = {}
+    for r in rows:
+        by_split.setdefault(r["split"], set()).add(r["sample_id"])
+    lines += [f"- {split} ({len(ids)}): " + ", ".join(f"`{i}`" for i in sorted(ids)) for split, ids in
+              sorted(by_split.items())]
     (out / "MODEL_CARD.md").write_text("\n".join(lines) + "\n")

@@ -15,10 +15,11 @@ repair) is projected onto the class's design space (``project="auto"``; ``"alway
 ``"never"``): the nearest template design with its parameters in range, scaled
 (``dwnb.predict.project``), recorded in ``info["projection"]``.
 
-It also decodes the best pattern of each of the next most probable classes (up to
-``candidates - 1`` of them, those the model gives at least ``min_alternative``): the
-prediction's ``alternatives``, best first, which the pipeline drapes in turn when the
-best prediction does not drape.
+It also names the next most probable classes (up to ``candidates - 1`` of them, those the
+model gives at least ``min_alternative``): the prediction's ``alternatives``, best first,
+which the pipeline drapes in turn when the best prediction does not drape. They are
+decoded (the best pattern of each class), projected and sized only when first asked for
+(``dwnb.stages.LazyAlternatives``), so a prediction that drapes costs one decode.
 """
 from __future__ import annotations
 
@@ -30,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from dwnb.body import Body
-from dwnb.stages import PatternPrediction, PredictInput
+from dwnb.stages import LazyAlternatives, PatternPrediction, PredictInput
 
 __all__ = ["TransformerPredictor", "SHIPPED_MODEL", "shipped_model_available", "PROJECT_MODES"]
 
@@ -116,21 +117,26 @@ class TransformerPredictor:
         with torch.no_grad():
             tokens, scores = self.model.generate_scored(photo, canonical, pose)
             runners_up = self._runner_up_classes(photo, canonical, pose, int(tokens[0, 1]))
-            alt_tokens, alt_scores = tokens[:0], scores[:0]
-            if runners_up:
-                k = len(runners_up)
-                canonical_k = None if canonical is None else canonical.expand(k, *canonical.shape[1:])
-                pose_k = None if pose is None else pose.expand(k, *pose.shape[1:])
-                alt_tokens, alt_scores = self.model.generate_scored(
-                    photo.expand(k, *photo.shape[1:]), canonical_k, pose_k, forced=torch.tensor(runners_up)[:, None])
         info = {"model": str(self.folder), "seconds_features": t1 - t0,
                 "streams": {"canonical": canonical is not None and bool(canonical.abs().sum() > 0),
                             "pose": query.pose is not None}}
-        alternatives = tuple(self._prediction(alt_tokens[i].tolist(), alt_scores[i].numpy(), body,
-                                              {**info, "rank": i + 2}) for i in range(len(runners_up)))
         best = self._prediction(tokens[0].tolist(), scores[0].numpy(), body, {**info, "rank": 1})
         best.info["seconds"] = time.perf_counter() - t0
-        return dataclasses.replace(best, alternatives=alternatives)
+        if not runners_up:
+            return best
+
+        def make() -> list[PatternPrediction]:  # decoded, projected and sized only where asked for
+            k = len(runners_up)
+            canonical_k = None if canonical is None else canonical.expand(k, *canonical.shape[1:])
+            pose_k = None if pose is None else pose.expand(k, *pose.shape[1:])
+            with torch.no_grad():
+                alt_tokens, alt_scores = self.model.generate_scored(
+                    photo.expand(k, *photo.shape[1:]), canonical_k, pose_k, forced=torch.tensor(runners_up)[:, None])
+            return [self._prediction(alt_tokens[i].tolist(), alt_scores[i].numpy(), body, {**info, "rank": i + 2})
+                    for i in range(k)]
+
+        classes = [self.model.tokenizer.classes[c - self.model.tokenizer.CLASS0] for c in runners_up]
+        return dataclasses.replace(best, alternatives=LazyAlternatives(classes, make))
 
     def _runner_up_classes(self, photo, canonical, pose, chosen: int) -> list[int]:
         """CLASS tokens of the next most probable classes after ``chosen`` (at most

@@ -110,8 +110,11 @@ def _prediction_note(p: Any) -> str:
     if "confidence" in p.info:
         c = p.info["confidence"]
         repairs = len(p.info.get("repairs", []))
+        proj = p.info.get("projection") or {}
+        projected = (f"; projected onto the class's design space ({html.escape(str(proj.get('reason', '')))}: "
+                     f"{proj.get('rms_cm', 0):.1f} cm RMS)" if proj.get("applied") else "")
         return (head + f", confidence {c['mean_token_probability']:.2f} (class {c['class_probability']:.2f}, "
-                f"{c['tokens']} tokens" + (f", {repairs} repairs" if repairs else "") + ")</div>")
+                f"{c['tokens']} tokens" + (f", {repairs} repairs" if repairs else "") + ")" + projected + "</div>")
     neighbours = ", ".join(f"{html.escape(n['sample_id'])} ({n['distance']:.3f})" for n in p.neighbours[:3])
     return (head + f", scaled {p.scale:.3f} to the fitted body. {html.escape(p.info.get('note', ''))}"
             + (f"<br>nearest: {neighbours}" if neighbours else "") + "</div>")

@@ -80,6 +80,10 @@ def test_dwnb_train_trains_resumes_and_ships_safetensors(trained, tmp_path, caps
     assert {"panel_accuracy", "edge_accuracy", "shape_l2", "class_accuracy", "val_loss"} <= set(lines[-1])
     for name in ("model.safetensors", "config.json", "state.pt", "MODEL_CARD.md"):
         assert (out / name).is_file()
+    # the card names every design the model was trained and validated on
+    card = (out / "MODEL_CARD.md").read_text()
+    cached = {json.loads(l)["sample_id"] for l in (out.parent / "c" / "index.jsonl").read_text().splitlines()}
+    assert cached and "## The designs of the cache, by split" in card and all(f"`{i}`" in card for i in cached)
     assert main(args[:-6] + ["--steps", "30", "--val-every", "10", "--batch-size", "2", "--no-cache-update"]) == 0
     err = capsys.readouterr().err
     assert "resuming at step 20" in err
@@ -140,6 +144,7 @@ def test_transformer_predictor_gives_a_valid_pattern_with_its_confidence(data, t
     assert c["tokens"] >= 10 and p.method == "fusion transformer"
     report = _prediction_report(p)
     assert report["confidence"]["tokens"] == c["tokens"] and "repairs" in report
+    assert not p.alternatives.made  # decoded only when asked for (the drape fallback)
     # the alternatives: the best pattern of each runner-up class, in order of the class's probability
     classes = [p.garment_class] + [a.garment_class for a in p.alternatives]
     assert len(p.alternatives) == 2 and len(set(classes)) == 3 and report["alternatives"] == classes[1:]

@@ -38,8 +38,13 @@ def test_pipeline_view_has_a_page_per_stage(run):
     assert isinstance(view, PipelineView)
     assert view.titles == ["Photo", "Canonical", "Masks", "Pose", "Pattern", "3D", "Edit"]
     assert "total" in view.times.value and "predict" in view.times.value
-    note = [w for w in _all(view) if isinstance(w, widgets.HTML) and "retrieval baseline" in w.value]
-    assert note, "the pattern page says the prediction is the retrieval baseline"
+    # the pattern page says which predictor made the pattern (the shipped transformer, with
+    # its confidence, or the retrieval baseline where none is installed)
+    method = run.prediction.method
+    note = [w for w in _all(view) if isinstance(w, widgets.HTML) and "dwnb-prediction" in w.value]
+    assert note and method in note[0].value and run.prediction.garment_class in note[0].value
+    if "confidence" in run.prediction.info:
+        assert "confidence" in note[0].value
     # not draped: the 3D page shows the fitted body and says why there is no garment
     meshes = [w for w in _all(view) if isinstance(w, MeshView)]
     assert any(m.meshes and m.meshes[0].name == "body" for m in meshes)
