@@ -2,13 +2,18 @@
 same split of a generated dataset (dwnb.predict.evaluate, METRICS.md's metrics).
 
     python benchmarks/accuracy.py --data DIR --model DIR [--ablations DIR] [--splits test,val]
-        [--inputs truth,estimated] [--no-baselines] [--projections] [--compare NAME=DIR ...] [--json FILE]
+        [--inputs truth,estimated] [--no-baselines] [--projections] [--compare NAME=DIR ...]
+        [--chamfer N] [--json FILE]
 
 --model is the transformer to compare with the baselines (default the shipped one);
 --compare NAME=DIR ... adds other transformers (the previous model) to the same tables;
 --ablations a folder holding abl_full, abl_no_canonical, abl_no_pose, abl_no_fusion
 (each a `dwnb train` output, trained for the same steps: `dwnb train --ablation ...`).
 Retrieval indexes the dataset's training split; majority answers its most common class.
+--chamfer N drapes each predictor's prediction for the first view of up to N garments
+(design x garment) of the split on that sample's body and gives the Chamfer distance to
+the true drape (METRICS.md: symmetric mean squared distance in m^2, as the paper's CD
+column, over the draped ones; "draped/tried" beside it).
 """
 from __future__ import annotations
 
@@ -20,7 +25,7 @@ from pathlib import Path
 KEYS = ("answered", "class_accuracy", "panel_accuracy", "edge_accuracy", "shape_l2", "f_shape_l2",
         "translation_l2", "stitch_precision", "stitch_recall")
 HEAD = "| predictor | examples | answered | class acc | panel acc | edge acc | shape L2 | F-shape L2 | " \
-       "trans L2 | stitch P | stitch R |"
+       "trans L2 | stitch P | stitch R | CD (m^2) |"
 
 
 def fmt(key: str, v) -> str:
@@ -31,8 +36,12 @@ def fmt(key: str, v) -> str:
     return f"{v:.1%}" if key != "answered" else f"{v:.0%}"
 
 
-def row(name: str, m: dict) -> str:
-    return f"| {name} | {m.get('examples', 0)} | " + " | ".join(fmt(k, m.get(k)) for k in KEYS) + " |"
+def row(name: str, m: dict, chamfer: dict | None = None) -> str:
+    cd = "-"
+    if chamfer and chamfer.get("designs"):
+        v = chamfer.get("chamfer_distance", float("nan"))
+        cd = (f"{v:.5f}" if not math.isnan(v) else "-") + f" ({chamfer['draped']}/{chamfer['designs']})"
+    return f"| {name} | {m.get('examples', 0)} | " + " | ".join(fmt(k, m.get(k)) for k in KEYS) + f" | {cd} |"
 
 
 def main() -> None:
@@ -47,6 +56,8 @@ def main() -> None:
                     help="more transformers in the same tables (e.g. the previous model)")
     ap.add_argument("--splits", default="test,val")
     ap.add_argument("--inputs", default="truth")
+    ap.add_argument("--chamfer", type=int, default=0, metavar="N",
+                    help="drape the predictions of up to N garments of the split for the Chamfer distance")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
     from dwnb.predict.evaluate import evaluate, examples, make_predictor
@@ -69,16 +80,17 @@ def main() -> None:
     out: dict = {}
     for inputs in args.inputs.split(","):
         for split in args.splits.split(","):
-            print(f"\n### {split} split, {inputs} inputs\n\n{HEAD}\n|" + " --- |" * (len(KEYS) + 2))
+            print(f"\n### {split} split, {inputs} inputs\n\n{HEAD}\n|" + " --- |" * (len(KEYS) + 3))
             prepared = list(examples(args.data, split, inputs))  # the same inputs for every predictor
             for name, predictor in runs:
                 if inputs == "estimated" and name.startswith("ablation"):
                     continue
-                r = evaluate(args.data, predictor, split=split, inputs=inputs, prepared=prepared)
+                r = evaluate(args.data, predictor, split=split, inputs=inputs, prepared=prepared,
+                             chamfer_designs=args.chamfer)
                 out[f"{inputs}/{split}/{name}"] = r
-                print(row(name, r["overall"]), flush=True)
+                print(row(name, r["overall"], r["chamfer"]), flush=True)
             for name in [n for n in ("transformer", "retrieval") if f"{inputs}/{split}/{n}" in out]:
-                print(f"\nper class, {name}:\n\n" + HEAD.replace("predictor", "class") + "\n|" + " --- |" * (len(KEYS) + 2))
+                print(f"\nper class, {name}:\n\n" + HEAD.replace("predictor", "class") + "\n|" + " --- |" * (len(KEYS) + 3))
                 for k, m in out[f"{inputs}/{split}/{name}"]["per_class"].items():
                     print(row(k, m))
     if args.json:

@@ -114,6 +114,7 @@ class PipelineResult:
             "prediction": _prediction_report(p),
             "garments": [{"layer": g.layer, "mask_pixels": int(g.mask.sum()), "prediction": _prediction_report(
                 g.prediction), "draped": g.drape is not None} for g in self.garments],
+            "pose": {"detector": self.pose.detector, "parts_in_frame": self.pose.parts_in_frame()},
             "body": {"model": self.body.model, "height_m": round(float(self.body.height), 4),
                      "fit_seconds": round(float(self.fit.seconds), 3)},
             "drape": None if self.drape is None else _jsonable(self.drape.report.to_dict()),

@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["PoseEstimate", "estimate_pose", "load_image", "draw_landmarks", "LANDMARK_NAMES", "COCO_FROM_MEDIAPIPE"]
+__all__ = ["PoseEstimate", "estimate_pose", "load_image", "draw_landmarks", "LANDMARK_NAMES", "COCO_FROM_MEDIAPIPE",
+           "BODY_PARTS"]
 
 LANDMARK_NAMES = (
     "nose", "left_eye_inner", "left_eye", "left_eye_outer", "right_eye_inner", "right_eye", "right_eye_outer",
@@ -38,6 +39,9 @@ COCO_FROM_MEDIAPIPE = {
     "left_hip": 23, "right_hip": 24, "left_knee": 25, "right_knee": 26, "left_ankle": 27, "right_ankle": 28,
     "left_heel": 29, "right_heel": 30, "left_big_toe": 31, "right_big_toe": 32,
 }
+# The body parts a photo may show or crop off, by their mediapipe landmarks.
+BODY_PARTS = {"head": (0, 2, 5, 7, 8), "shoulders": (11, 12), "elbows": (13, 14), "wrists": (15, 16),
+              "hips": (23, 24), "knees": (25, 26), "ankles": (27, 28)}
 # Skeleton edges for drawing, as landmark index pairs.
 _EDGES = ((11, 12), (11, 13), (13, 15), (12, 14), (14, 16), (11, 23), (12, 24), (23, 24), (23, 25), (25, 27),
           (24, 26), (26, 28), (27, 29), (29, 31), (27, 31), (28, 30), (30, 32), (28, 32), (0, 2), (0, 5), (2, 7),
@@ -55,7 +59,9 @@ class PoseEstimate:
     (33, 3) metres, hip-centred, x right, y down, z away from the camera; mask (H, W)
     float32 person probability in [0, 1]; width, height: the image size in pixels;
     crop (x0, y0, x1, y1) the part of the image the model saw (the whole image unless
-    several people were found)."""
+    several people were found); detector: how the person was found ("pose detector":
+    mediapipe's own, face-based; "person mask": its selfie segmentation's region, for
+    a photo without a face to detect: cropped at the chin, a back view; dwnb.body.roi_pose)."""
 
     landmarks: np.ndarray
     visibility: np.ndarray
@@ -65,6 +71,7 @@ class PoseEstimate:
     height: int
     crop: tuple = (0, 0, 0, 0)
     landmark_names: tuple = LANDMARK_NAMES
+    detector: str = "pose detector"
 
     def __post_init__(self):
         for name, shape in (("landmarks", (33, 2)), ("visibility", (33,)), ("world_landmarks", (33, 3))):
@@ -74,11 +81,25 @@ class PoseEstimate:
             a.setflags(write=False)
             object.__setattr__(self, name, a)
 
+    def in_frame(self, min_visibility: float = 0.5) -> np.ndarray:
+        """(33,) bool: each landmark visible (at least ``min_visibility``) and inside the image."""
+        u, v = self.landmarks[:, 0], self.landmarks[:, 1]
+        inside = (u >= 0) & (u < self.width) & (v >= 0) & (v < self.height)
+        return inside & (self.visibility >= min_visibility)
+
+    def parts_in_frame(self, min_visibility: float = 0.5) -> dict:
+        """{part: bool} for BODY_PARTS: whether any of the part's landmarks is in frame
+        (a photo cropped at the chin has no head; a waist-up one no knees or ankles)."""
+        seen = self.in_frame(min_visibility)
+        return {part: bool(seen[list(idx)].any()) for part, idx in BODY_PARTS.items()}
+
     def to_dict(self) -> dict:
         """JSON-ready: per landmark its name, pixel (u, v), visibility and world (x, y, z) in metres."""
         return {
             "image_size": [self.width, self.height],
             "crop": list(self.crop),
+            "detector": self.detector,
+            "parts_in_frame": self.parts_in_frame(),
             "convention": {"pixels": "u right, v down, origin at the image's top-left corner",
                            "world": "metres, origin between the hips, x right, y down, z away from the camera"},
             "landmarks": [{"name": n, "pixel": [float(u), float(v)], "visibility": float(s),
@@ -184,21 +205,47 @@ def estimate_pose(image: str | Path | np.ndarray, min_visibility: float = 0.0) -
                           f"x {crop[0]}-{crop[2]}, y {crop[1]}-{crop[3]}", UserWarning, stacklevel=2)
         sub = np.ascontiguousarray(rgb[crop[1]:crop[3], crop[0]:crop[2]])
         result = _pose_solution().process(sub)
-    if result.pose_landmarks is None:
-        raise ValueError("image: no person found (mediapipe's pose detector saw nobody)")
-    h, w = sub.shape[:2]
-    lm = result.pose_landmarks.landmark
-    pixels = np.array([[p.x * w + crop[0], p.y * h + crop[1]] for p in lm])
-    visibility = np.array([p.visibility for p in lm])
-    world = np.array([[p.x, p.y, p.z] for p in result.pose_world_landmarks.landmark])
-    mask = np.zeros((H, W), np.float32)
-    if result.segmentation_mask is not None:
-        mask[crop[1]:crop[3], crop[0]:crop[2]] = result.segmentation_mask
+    if result.pose_landmarks is None:  # no face for the detector: the landmark model on the person's region
+        pixels, visibility, world, mask, crop, detector = _from_person_mask(rgb, people)
+    else:
+        h, w = sub.shape[:2]
+        lm = result.pose_landmarks.landmark
+        pixels = np.array([[p.x * w + crop[0], p.y * h + crop[1]] for p in lm])
+        visibility = np.array([p.visibility for p in lm])
+        world = np.array([[p.x, p.y, p.z] for p in result.pose_world_landmarks.landmark])
+        mask = np.zeros((H, W), np.float32)
+        if result.segmentation_mask is not None:
+            mask[crop[1]:crop[3], crop[0]:crop[2]] = result.segmentation_mask
+        detector = "pose detector"
     body = [i for i in range(11, 29)]
     if min_visibility > 0 and visibility[body].mean() < min_visibility:
         raise ValueError(f"image: the person is barely visible (mean landmark visibility "
                          f"{visibility[body].mean():.2f} < {min_visibility})")
-    return PoseEstimate(pixels, visibility, world, mask, W, H, crop)
+    return PoseEstimate(pixels, visibility, world, mask, W, H, crop, detector=detector)
+
+
+#: the landmark model's person presence below which a person-mask region is "nobody"
+MIN_PRESENCE = 0.5
+
+
+def _from_person_mask(rgb: np.ndarray, people: list):
+    """Landmarks by the landmark model on the largest person region of the selfie
+    segmentation (dwnb.body.roi_pose), for a photo the face-based detector saw nobody in."""
+    from dwnb.body.roi_pose import landmarks_in_box
+
+    if not people:
+        raise ValueError("image: no person found (neither mediapipe's pose detector nor its person "
+                         "segmentation saw anyone)")
+    H, W = rgb.shape[:2]
+    with _lock:
+        roi = landmarks_in_box(rgb, people[0][1])
+    if roi.presence < MIN_PRESENCE:
+        raise ValueError(f"image: no person found (mediapipe's pose detector saw nobody, and its landmark model "
+                         f"on the person-shaped region gives a person presence of {roi.presence:.2f})")
+    cx, cy, side = roi.region
+    crop = (max(0, int(cx - side / 2)), max(0, int(cy - side / 2)), min(W, int(cx + side / 2)),
+            min(H, int(cy + side / 2)))
+    return roi.pixels, roi.visibility, roi.world, roi.mask, crop, "person mask"
 
 
 def draw_landmarks(image: str | Path | np.ndarray, estimate: PoseEstimate,

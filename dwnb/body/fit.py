@@ -136,8 +136,10 @@ def fit_body(image_or_estimate: str | Path | np.ndarray | PoseEstimate, *, model
 
     shape: the body shape to pose (default: the model's default body); with
     settings.fit_shape it is the starting point. Returns a BodyFit (unpacks as
-    body, camera). Raises ValueError when the estimate sees too little of the
-    body (fewer than 6 visible body landmarks)."""
+    body, camera). A partial body (cropped at the chin, knee-up, waist-down) is fitted
+    to what is in frame; the rest keeps the prior pose and the default proportions.
+    Raises ValueError when the estimate sees too little of the body (neither both
+    shoulders nor both hips visible)."""
     import torch
 
     # The fit works on tiny tensors (23 keypoints, 104 bones): thread start-up costs more
@@ -173,12 +175,15 @@ def _targets(estimate: PoseEstimate, model, settings: FitSettings, W: float, H: 
     names = list(COCO_FROM_MEDIAPIPE)
     kp_index = torch.as_tensor([model.keypoint_names.index(n) for n in names])
     mp_index = [COCO_FROM_MEDIAPIPE[n] for n in names]
-    vis = np.clip(estimate.visibility[mp_index], 0.0, 1.0)
-    body_visible = sum(v > 0.5 for n, v in zip(names, vis) if "shoulder" in n or "hip" in n or "knee" in n
-                       or "elbow" in n or "ankle" in n or "wrist" in n)
-    if body_visible < 6:
-        raise ValueError(f"pose estimate: only {body_visible} of the 12 limb landmarks are visible; "
-                         "the photo must show most of the body")
+    # a landmark outside the photo is the model's guess: it does not pull the body (the
+    # fit keeps the prior pose and default proportions there)
+    vis = np.where(estimate.in_frame(0.0)[mp_index], np.clip(estimate.visibility[mp_index], 0.0, 1.0), 0.0)
+    seen = {n for n, v in zip(names, vis) if v > 0.5}
+    pairs = [("left_shoulder", "right_shoulder"), ("left_hip", "right_hip")]
+    if not any(a in seen and b in seen for a, b in pairs):
+        limbs = sum(1 for n in seen if any(k in n for k in ("shoulder", "hip", "knee", "elbow", "ankle", "wrist")))
+        raise ValueError(f"pose estimate: neither both shoulders nor both hips are visible ({limbs} of the 12 limb "
+                         "landmarks are); the photo must show at least the shoulders or the hips")
     weights = vis.copy()
     for i, n in enumerate(names):
         if n in ("nose", "left_eye", "right_eye", "left_ear", "right_ear"):

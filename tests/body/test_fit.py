@@ -91,6 +91,23 @@ def test_fit_rejects_an_estimate_that_sees_too_little(fits):
         fit_body(hidden)
 
 
+def test_a_waist_up_photo_is_fitted_to_what_is_in_frame(fits):
+    """A photo cut above the knees: the parts in frame are said, the out-of-frame
+    landmarks do not pull the body, and the visible ones are matched."""
+    body, camera, image, _ = fits[0]
+    uv, _ = camera.project(body.keypoints)
+    cut = int(uv[[body.keypoint_names.index(n) for n in ("left_knee", "right_knee")], 1].min()) - 30
+    est = estimate_pose(np.ascontiguousarray(image[:cut]))
+    parts = est.parts_in_frame()
+    assert parts["shoulders"] and parts["hips"] and not parts["ankles"] and not parts["knees"]
+    fit = fit_body(est)
+    fuv, _ = fit.camera.project(fit.body.keypoints)
+    names = ("left_shoulder", "right_shoulder", "left_hip", "right_hip")
+    err = [np.linalg.norm(fuv[fit.body.keypoint_names.index(n)] - uv[body.keypoint_names.index(n)]) for n in names]
+    assert np.median(err) < 15  # pixels, in the uncropped photo's coordinates (the crop keeps the top)
+    assert fit.body.joint("head")[1] > fit.body.joint("pelvis")[1] > fit.body.joint("left_knee")[1]
+
+
 def test_fit_with_shape_runs_and_keeps_the_camera_consistent(fits):
     from dwnb.body.fit import FitSettings
 

@@ -87,3 +87,63 @@ def test_several_people_takes_the_largest_and_warns():
     uv, _ = camera.project(near.keypoints)
     nose = uv[near.keypoint_names.index("nose")]
     assert np.linalg.norm(est.landmarks[0] - nose) < 25  # the near (larger) person's nose
+
+
+def _truth(body, camera, kinds=("shoulder", "hip", "knee", "elbow", "ankle")):
+    names = [n for n in COCO_FROM_MEDIAPIPE if n.split("_")[-1] in kinds]
+    uv, _ = camera.project(body.keypoints)
+    return uv[[body.keypoint_names.index(n) for n in names]], [COCO_FROM_MEDIAPIPE[n] for n in names]
+
+
+def test_the_landmark_model_on_a_person_region_finds_the_body(scene):
+    """dwnb.body.roi_pose: the bundled landmark model run through OpenCV on a region
+    around the person mask lands on the rendered body's keypoints."""
+    from dwnb.body.estimate import _people_boxes
+    from dwnb.body.roi_pose import landmarks_in_box
+
+    body, camera, image = scene
+    truth, idx = _truth(body, camera)
+    roi = landmarks_in_box(image, _people_boxes(image)[0][1])
+    err = np.linalg.norm(roi.pixels[idx] - truth, axis=1)
+    assert roi.presence > 0.9 and np.median(err) < 6 and err.max() < 25  # pixels, person ~450 px tall
+    assert roi.pixels.shape == (33, 2) and roi.world.shape == (33, 3) and roi.mask.shape == image.shape[:2]
+    legacy = estimate_pose(image).mask > 0.5
+    iou = ((roi.mask > 0.5) & legacy).sum() / ((roi.mask > 0.5) | legacy).sum()
+    assert iou > 0.8, iou  # the same model's person mask, mapped back from its region
+    with pytest.raises(ValueError, match="box"):
+        landmarks_in_box(image, (10, 10, 5, 20))
+
+
+def test_a_photo_the_detector_misses_is_estimated_from_the_person_mask(scene, monkeypatch):
+    """Where mediapipe's face-based detector sees nobody (a chin crop, a back view), the
+    person mask's region is used; a photo with nobody in it is still an error."""
+    import dwnb.body.estimate as est_mod
+
+    class Nobody:
+        def process(self, image):
+            class R:
+                pose_landmarks = None
+            return R()
+
+    body, camera, image = scene
+    truth, idx = _truth(body, camera)
+    with monkeypatch.context() as m:
+        m.setattr(est_mod, "_pose_solution", lambda: Nobody())
+        est = estimate_pose(image)
+        assert est.detector == "person mask" and est.to_dict()["detector"] == "person mask"
+        assert np.median(np.linalg.norm(est.landmarks[idx] - truth, axis=1)) < 6
+        empty = np.round(background(384, 512) * 255).astype(np.uint8)
+        with pytest.raises(ValueError, match="no person found"):
+            estimate_pose(empty)
+    assert estimate_pose(image).detector == "pose detector"
+
+
+def test_a_real_back_view_is_accepted():
+    """A licensed real photo (benchmarks/real_photos) of a person from behind, which the
+    detector alone refused: now estimated, with the shoulders above the hips."""
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "real_photos" / "images" / "unsplash_street_0107.jpg"
+    est = estimate_pose(path)
+    assert est.detector == "person mask"
+    assert est.landmarks[[11, 12], 1].mean() < est.landmarks[[23, 24], 1].mean() < est.landmarks[[25, 26], 1].mean()
