@@ -84,6 +84,9 @@ class Segmentation:
     upper     the upper garment;  lower     the lower garment (both empty parts of one garment
               when ``split`` is False, e.g. a dress: then ``upper`` is the whole garment)
     method    which segmenter made them
+    garments  one (class, mask) per garment found, outermost first, where the segmenter
+              tells garments apart (the learned one: dwnb.segment.learned.LAYER_ORDER);
+              empty for the GrabCut segmenter
     """
 
     person: np.ndarray
@@ -93,6 +96,7 @@ class Segmentation:
     split: bool
     method: str = "grabcut+skin"
     info: dict = field(default_factory=dict)
+    garments: tuple = ()
 
     def garment_masks(self) -> tuple[np.ndarray, ...]:
         """One (H, W) bool mask per garment to predict, outermost first. Today one: the

@@ -7,11 +7,11 @@ import argparse
 import sys
 
 from dwnb.cli import (animate_cmd, body_cmd, cache_cmd, dataset_cmd, drape_cmd, eval_cmd, index_cmd, mesh_cmd,
-                      pattern_cmd, pose_cmd, render_cmd, run_cmd, train_cmd)
+                      pattern_cmd, pose_cmd, render_cmd, run_cmd, segmenter_cmd, train_cmd)
 
 # Modules that add subcommands, in the order `dwnb --help` lists them.
 SUBCOMMANDS = [run_cmd, pattern_cmd, mesh_cmd, render_cmd, body_cmd, pose_cmd, drape_cmd, animate_cmd, dataset_cmd,
-               train_cmd, eval_cmd, index_cmd, cache_cmd]
+               train_cmd, segmenter_cmd, eval_cmd, index_cmd, cache_cmd]
 
 
 class UsageError(Exception):

@@ -7,22 +7,9 @@ import json
 import numpy as np
 import pytest
 
-from dwnb.dataset import generate
-from dwnb.dataset.layout import split_of
-
-SEED = 6  # skirt design 0 in train, sleeveless tee design 0 in val (asserted below)
-COARSE = {"max_edge": 10.0, "image_size": 128, "supersample": 1, "max_settle_steps": 2, "pose_seconds": 0.3,
-          "poses": 1, "outfit_share": 0.0}
-
-
 @pytest.fixture(scope="module")
-def data(tmp_path_factory):
-    assert split_of("skirt_2_panels", 0, SEED) == "train" and split_of("tee_sleeveless", 0, SEED) == "val"
-    root = tmp_path_factory.mktemp("train_data")
-    report = generate(root, classes=["skirt_2_panels", "tee_sleeveless"], n=1, views=2, seed=SEED, workers=2,
-                      retries=1, worker="draped", settings=COARSE)
-    assert report.made == 2, report.failed
-    return root
+def data(tiny_dataset):
+    return tiny_dataset  # tests/conftest.py: skirt design 0 in train, sleeveless tee design 0 in val
 
 
 def test_cache_holds_one_example_per_view_and_garment_and_resumes(data, tmp_path):
