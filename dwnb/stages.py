@@ -208,7 +208,7 @@ class LazyAlternatives(Sequence["PatternPrediction"]):
     @overload
     def __getitem__(self, i: slice) -> Sequence["PatternPrediction"]: ...
 
-    def __getitem__(self, i):
+    def __getitem__(self, i: int | slice):
         return self._all()[i]
 
     def __eq__(self, other: object) -> bool:

@@ -16,16 +16,16 @@ PACKAGE = Path(__file__).resolve().parents[1] / "dwnb"
 
 # Lowest first. A module may import from its own floor and the floors below it.
 FLOORS = (
-    ("dwnb._core", "dwnb._version", "dwnb.errors", "dwnb.units", "dwnb.image"),
+    ("dwnb._core", "dwnb._version", "dwnb.errors", "dwnb.units", "dwnb.image", "dwnb.backbone"),
     ("dwnb.pattern",),
     ("dwnb.mesh",),
     ("dwnb.core",),
     ("dwnb.body",),
     ("dwnb.stages",),
     ("dwnb.canonicalise",),
-    ("dwnb.segment",),
     ("dwnb.drape",),
     ("dwnb.dataset",),
+    ("dwnb.segment",),
     ("dwnb.predict",),
     ("dwnb.pipeline",),
     ("dwnb.widgets",),

@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
-    from dwnb.predict.backbone import ImageEncoder
+    from dwnb.backbone import ImageEncoder
 
 __all__ = ["build_cache", "load_cache", "FEATURES", "project", "stream_features", "MIN_PIXELS"]
 
@@ -169,7 +169,7 @@ def build_cache(dataset: str | Path, out: str | Path, splits: tuple[str, ...] = 
     test views stay as they are). Returns counts {samples, examples, skipped, seconds}."""
     from dwnb.canonicalise.offline import OfflineCanonicaliser
     from dwnb.dataset.generate import finished_samples
-    from dwnb.predict.backbone import ImageEncoder
+    from dwnb.backbone import ImageEncoder
     from dwnb.predict.tokens import PatternTokenizer
 
     root, out = Path(dataset), Path(out)

@@ -37,7 +37,7 @@ def garment_image(image: np.ndarray, mask: np.ndarray, size: int = 224, margin: 
     ``margin`` of its larger side, letterboxed (aspect kept) on ``fill``; and the mask in
     that frame. ``shift`` (x, y) in [-1, 1] moves the margin from one side to the other
     (training crops). Raises ValueError for an empty mask or mismatched shapes."""
-    from dwnb.predict.backbone import letterbox
+    from dwnb.backbone import letterbox
 
     img = np.asarray(image)
     m = np.asarray(mask, bool)

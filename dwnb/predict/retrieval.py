@@ -218,7 +218,7 @@ class RetrievalIndex:
 
 class _Embedder:
     def __init__(self):
-        from dwnb.predict.backbone import ImageEncoder
+        from dwnb.backbone import ImageEncoder
 
         self.encoder = ImageEncoder()
 

@@ -59,7 +59,7 @@ class TransformerPredictor:
                  min_alternative: float = 0.02, project: str = "auto"):
         import torch
 
-        from dwnb.predict.backbone import ImageEncoder
+        from dwnb.backbone import ImageEncoder
         from dwnb.predict.train import load_model
 
         folder = Path(model) if model is not None else SHIPPED_MODEL

@@ -45,7 +45,7 @@ class SegmenterNet(nn.Module):
 
     def __init__(self, config: SegConfig = SegConfig(), pretrained: bool = True):
         super().__init__()
-        from dwnb.predict.backbone import load_trunk
+        from dwnb.backbone import load_trunk
 
         self.config = config
         trunk = load_trunk(pretrained)

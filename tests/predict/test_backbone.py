@@ -6,7 +6,7 @@ import pytest
 
 pytest.importorskip("efficientnet_lite_pytorch", reason="backbone wheels not installed (make installs them)")
 
-from dwnb.predict.backbone import FEATURE_DIM, ImageEncoder, letterbox  # noqa: E402
+from dwnb.backbone import FEATURE_DIM, ImageEncoder, letterbox  # noqa: E402
 
 
 def stripes(h, w, period, vertical=True):
