@@ -45,12 +45,15 @@ def untrained(config: str, folder: Path) -> Path:
 
 def time_one(predictor, query, body, repeats: int) -> dict:
     predictor(query, body)  # warm-up: the backbone's first call loads it
-    runs = []
+    runs, cpu = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         p = predictor(query, body)
         runs.append(time.perf_counter() - t0)
-    out = {"seconds": min(runs), "class": p.garment_class}
+        cpu.append(time.process_time() - c0)
+    # CPU seconds (all threads of this process) depend less on what else runs on the machine
+    out = {"seconds": min(runs), "cpu_seconds": min(cpu), "class": p.garment_class,
+           "projected": bool((p.info.get("projection") or {}).get("applied"))}
     if "confidence" in p.info:
         out |= {"tokens": p.info["confidence"]["tokens"], "features_seconds": p.info["seconds_features"]}
     return out
@@ -62,6 +65,8 @@ def main() -> None:
     ap.add_argument("--configs", default="cpu,paper")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--shipped", action="store_true", help="the shipped model (its defaults: 3 candidates, "
+                    "projection auto, alternatives made only when asked for)")
     args = ap.parse_args()
     import torch
 
@@ -74,6 +79,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         folders = {"given": args.model} if args.model else {
             c: untrained(c, Path(tmp) / c) for c in args.configs.split(",")}
+        if args.shipped:
+            folders = {"shipped": None}
         for name, folder in folders.items():
             pred = TransformerPredictor(folder)
             params = sum(p.numel() for p in pred.model.parameters())
@@ -81,7 +88,8 @@ def main() -> None:
     base = rows["retrieval"]["seconds"]
     for name, r in rows.items():
         extra = f", {r['tokens']} tokens, {r['parameters'] / 1e6:.1f} M parameters" if "tokens" in r else ""
-        print(f"{name}: {r['seconds']:.3f} s per prediction ({r['seconds'] / base:.1f}x retrieval){extra}")
+        print(f"{name}: {r['seconds']:.3f} s per prediction, {r['cpu_seconds']:.3f} CPU-s "
+              f"({r['seconds'] / base:.1f}x retrieval){extra}")
     print(json.dumps(rows, indent=1))
 
 

@@ -42,7 +42,7 @@ from dwnb.errors import Cancelled, PipelineError
 from dwnb.image import load_image
 from dwnb.pattern import Pattern
 from dwnb.pattern.exports import export_pattern
-from dwnb.segment import segment
+from dwnb.segment import default_segmenter
 from dwnb.stages import (BodyFit, CanonicalImage, Canonicaliser, DrapeResult, Draper, Fitter, GarmentResult,
                          PatternPrediction, PoseEstimate, PoseEstimator, PredictInput, Predictor, Progress,
                          Segmentation, Segmenter)
@@ -202,7 +202,8 @@ class Pipeline:
     """The stages of a run; every argument is optional and replaces that stage.
 
     canonicaliser  Canonicaliser: (photo, PoseEstimate) -> CanonicalImage (default OfflineCanonicaliser)
-    segmenter      Segmenter: (photo, PoseEstimate) -> Segmentation (default dwnb.segment.segment)
+    segmenter      Segmenter: (photo, PoseEstimate) -> Segmentation (default dwnb.segment.default_segmenter():
+                   the shipped learned segmenter, GrabCut where it finds nothing or is not installed)
     predictor      Predictor: (PredictInput, Body) -> PatternPrediction (default the shipped fusion
                    transformer, dwnb.predict.transformer; RetrievalPredictor where none is installed)
     pose_estimator PoseEstimator: photo -> PoseEstimate (default dwnb.body.estimate.estimate_pose)
@@ -217,7 +218,7 @@ class Pipeline:
                  fitter: Fitter | None = None, draper: Draper | None = None, drape_config: DrapeConfig | None = None,
                  drape: bool = True, max_side: int = 1024, canonical_size: int = 384):
         self.canonicaliser: Canonicaliser = canonicaliser or OfflineCanonicaliser(size=canonical_size)
-        self.segmenter: Segmenter = segmenter or segment
+        self.segmenter: Segmenter = segmenter or default_segmenter()
         self._predictor = predictor
         self.pose_estimator: PoseEstimator = pose_estimator or estimate_pose
         self.fitter: Fitter = fitter or _fit

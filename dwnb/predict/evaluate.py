@@ -64,10 +64,10 @@ def _iou(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.logical_and(a, b).sum() / union) if union else 0.0
 
 
-def _estimated(img: np.ndarray, mask: np.ndarray, canon) -> tuple[PredictInput | None, Body | None, str | None]:
+def _estimated(img: np.ndarray, mask: np.ndarray, canon, segment) -> tuple[PredictInput | None, Body | None,
+                                                                          str | None]:
     from dwnb.body.estimate import estimate_pose
     from dwnb.body.fit import fit_body
-    from dwnb.segment import segment
 
     try:
         pose = estimate_pose(img)
@@ -75,12 +75,14 @@ def _estimated(img: np.ndarray, mask: np.ndarray, canon) -> tuple[PredictInput |
         canonical = canon(img, pose=pose)
     except ValueError as exc:
         return None, None, str(exc)
-    masks = [np.asarray(m, bool) for m in segment(img, pose).garment_masks()]
+    seg = segment(img, pose)
+    # each garment's own mask where the segmenter tells garments apart, else its one mask
+    masks = [np.asarray(m, bool) for m in ([m for _, m in seg.garments] or seg.garment_masks())]
     ious = [_iou(m, mask) for m in masks]
     if not ious or max(ious) < _MIN_IOU:
         return None, None, f"no segmented garment overlaps it (best IoU {max(ious, default=0.0):.2f})"
-    seg = masks[int(np.argmax(ious))]
-    return _query(img, seg, pose, canonical), fit.body, None
+    best = masks[int(np.argmax(ious))]
+    return _query(img, best, pose, canonical), fit.body, None
 
 
 def _query(img, mask, pose, canonical) -> PredictInput:
@@ -91,10 +93,12 @@ def _query(img, mask, pose, canonical) -> PredictInput:
 
 
 def examples(dataset: str | Path, split: str = "test", inputs: str = "truth", views: int | None = None,
-             designs: int | None = None, noise: float = 0.02, seed: int = 0) -> Iterator[EvalExample]:
+             designs: int | None = None, noise: float = 0.02, seed: int = 0,
+             segmenter: Callable | None = None) -> Iterator[EvalExample]:
     """The examples of ``split`` (``"all"``: every split) of the finished layout-2
     samples of ``dataset``: at most ``views`` views per design (evenly spread) and
-    ``designs`` designs (first in index order); see the module doc for ``inputs``."""
+    ``designs`` designs (first in index order); see the module doc for ``inputs``
+    (``segmenter``: the estimated inputs' segment stage, default the pipeline's)."""
     from PIL import Image
 
     from dwnb.body import Shape, make_body
@@ -111,6 +115,10 @@ def examples(dataset: str | Path, split: str = "test", inputs: str = "truth", vi
     if not rows:
         raise ValueError(f"{root}: no finished samples in the {split!r} split")
     canon = OfflineCanonicaliser(size=256)
+    if inputs == "estimated" and segmenter is None:
+        from dwnb.segment import default_segmenter
+
+        segmenter = default_segmenter()
     for n, row in enumerate(rows[:designs] if designs is not None else rows):
         folder = root / row["path"]
         meta = json.loads((folder / "meta.json").read_text())
@@ -139,7 +147,7 @@ def examples(dataset: str | Path, split: str = "test", inputs: str = "truth", vi
                             label=int(label), framing=view["framing"]["framing"], folder=folder, garment=g,
                             truth=truth)
                 if inputs == "estimated":
-                    query, body, refused = _estimated(img, mask, canon)
+                    query, body, refused = _estimated(img, mask, canon, segmenter)
                     yield EvalExample(**base, query=query, body=body, refused=refused)
                     continue
                 if "canonical" not in shared:

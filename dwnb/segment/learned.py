@@ -22,7 +22,7 @@ import numpy as np
 from dwnb.segment.model import SEG_CLASSES
 from dwnb.stages import PoseEstimate, Segmentation
 
-__all__ = ["LearnedSegmenter", "SHIPPED_SEGMENTER", "shipped_segmenter_available", "LAYER_ORDER"]
+__all__ = ["LearnedSegmenter", "SHIPPED_SEGMENTER", "WithFallback", "shipped_segmenter_available", "LAYER_ORDER"]
 
 SHIPPED_SEGMENTER = Path(__file__).resolve().parent.parent / "data" / "models" / "segmenter"
 #: garment classes outermost first (the order of Segmentation.garments)
@@ -91,3 +91,28 @@ class LearnedSegmenter:
         return Segmentation(cls >= SEG_CLASSES.index("person"), garment, upper, lower, split, method="learned",
                             info={"classes": cls, "garment_classes": [c for c, _ in garments]},
                             garments=garments)
+
+
+class WithFallback:
+    """``segmenter`` (the learned one), else the GrabCut segmenter where it finds no
+    garment in the photo (its info says so)."""
+
+    def __init__(self, segmenter: LearnedSegmenter, min_pixels: int = 150):
+        self.segmenter = segmenter
+        self.min_pixels = int(min_pixels)
+        self.name = f"{segmenter.name}, GrabCut fallback"
+
+    def __repr__(self) -> str:
+        return f"WithFallback({self.segmenter!r})"
+
+    def __call__(self, image: np.ndarray, pose: PoseEstimate) -> Segmentation:
+        import dataclasses
+
+        from dwnb.segment.offline import segment
+
+        seg = self.segmenter(image, pose)
+        if seg.garment.sum() >= self.min_pixels:
+            return seg
+        fallback = segment(image, pose)
+        return dataclasses.replace(fallback, info={**fallback.info, "fallback": "the learned segmenter found no "
+                                                   f"garment ({int(seg.garment.sum())} pixels)"})
