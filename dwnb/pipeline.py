@@ -113,7 +113,10 @@ class PipelineResult:
                              "garment_pixels": int(self.segmentation.garment.sum())},
             "prediction": _prediction_report(p),
             "garments": [{"layer": g.layer, "mask_pixels": int(g.mask.sum()), "prediction": _prediction_report(
-                g.prediction), "draped": g.drape is not None} for g in self.garments],
+                g.prediction), "draped": g.drape is not None,
+                "draped_with_the_others": g.drape is not None and len(g.drape.garments) > 1,
+                "segment_class": self.segmentation.garments[k][0] if k < len(self.segmentation.garments) else None}
+                for k, g in enumerate(self.garments)],
             "pose": {"detector": self.pose.detector, "parts_in_frame": self.pose.parts_in_frame()},
             "body": {"model": self.body.model, "height_m": round(float(self.body.height), 4),
                      "fit_seconds": round(float(self.fit.seconds), 3)},
@@ -138,19 +141,29 @@ class PipelineResult:
         files["canonical_mask.png"] = "garment mask of the canonical image"
         Image.fromarray(draw_landmarks(self.image, self.pose)).save(out / "pose.png")
         files["pose.png"] = "pose landmarks over the photo"
-        pat = self.pattern
-        pat.save(out / "pattern.json")
-        files["pattern.json"] = f"the predicted sewing pattern, GarmentCode JSON in cm ({self.prediction.method})"
-        for fmt in ("svg", "dxf"):
-            path = out / f"pattern.{fmt}"
-            export_pattern(pat, path)
-            files[path.name] = f"its true-to-scale drawing ({fmt.upper()})"
+        # the first (outermost) garment as pattern.* and garment.*; with several garments
+        # each also as garment_<k>_pattern.*, and the outfit's drape in garment.glb
+        for k, g in enumerate(self.garments):
+            stem = "pattern" if k == 0 else f"garment_{k}_pattern"
+            g.pattern.save(out / f"{stem}.json")
+            files[f"{stem}.json"] = (f"garment {k}'s predicted sewing pattern ({g.prediction.garment_class}), "
+                                     f"GarmentCode JSON in cm ({g.prediction.method})")
+            for fmt in ("svg", "dxf"):
+                export_pattern(g.pattern, out / f"{stem}.{fmt}")
+                files[f"{stem}.{fmt}"] = f"its true-to-scale drawing ({fmt.upper()})"
         self.body.save(out / "body.obj")
         files["body.obj"] = "the fitted body (metres, y up)"
-        if self.drape is not None:
-            _save_drape(self.drape, out)
-            files["garment.glb"] = "the draped garment with UVs (metres, y up)"
+        drapes = [g.drape for g in self.garments]
+        if drapes[0] is not None:
+            _save_drape(drapes[0], out)
+            together = len(drapes[0].garments) > 1
+            files["garment.glb"] = ("the outfit draped together" if together else "the draped garment") + \
+                " with UVs (metres, y up)"
             files["garment.obj"] = "the same, OBJ"
+        for k, d in enumerate(drapes[1:], 1):  # garments draped one by one (the outfit did not drape)
+            if d is not None and d is not drapes[0]:
+                _save_drape(d, out, f"garment_{k}")
+                files[f"garment_{k}.glb"] = f"garment {k} draped alone (metres, y up)"
         (out / "report.json").write_text(json.dumps(self.report(), indent=2) + "\n")
         files["report.json"] = "per-stage times, the prediction and the drape report"
         return files
@@ -185,17 +198,17 @@ def _jsonable(d: dict) -> dict:
     return json.loads(json.dumps(d, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
 
 
-def _save_drape(result: DrapeResult, out: Path) -> None:
+def _save_drape(result: DrapeResult, out: Path, stem: str = "garment") -> None:
     import trimesh
 
     meshes = [dataclasses.replace(g, vertices=result.garment_vertices(i)) for i, g in enumerate(result.garments)]
     if len(meshes) == 1:
-        meshes[0].export(out / "garment.glb")
-        meshes[0].export(out / "garment.obj")
+        meshes[0].export(out / f"{stem}.glb")
+        meshes[0].export(out / f"{stem}.obj")
     else:
         scene = trimesh.util.concatenate([m.to_trimesh() for m in meshes])
-        scene.export(out / "garment.glb")
-        scene.export(out / "garment.obj")
+        scene.export(out / f"{stem}.glb")
+        scene.export(out / f"{stem}.obj")
 
 
 class Pipeline:
@@ -271,12 +284,8 @@ class Pipeline:
             canonical=canonical.image, canonical_mask=cmask, canonical_landmarks=canonical_landmarks, photo=photo,
             photo_mask=mask, photo_landmarks=pose.landmarks, pose=pose), fit.body)
             for mask, cmask in zip(masks, canonical_masks)]
-        garments = []
-        for layer, (mask, cmask, prediction) in enumerate(zip(masks, canonical_masks, predictions)):
-            draped = None
-            if self.drape:
-                prediction, draped = run.drape_prediction(self.draper, prediction, fit.body)
-            garments.append(GarmentResult(mask, np.asarray(cmask, bool), prediction, draped, layer=layer))
+        garments = run.drape_garments(self.draper if self.drape else None, list(masks), list(canonical_masks),
+                                      predictions, fit.body)
         return PipelineResult(photo, pose, canonical, seg, fit, tuple(garments), run.seconds, run.errors)
 
     def _segment(self, photo: np.ndarray, pose: PoseEstimate, canonical: CanonicalImage):
@@ -330,6 +339,52 @@ class _Run:
         except PipelineError as exc:
             self.errors["drape"] = str(exc)
             return None
+
+    def drape_garments(self, draper: Draper | None, masks: list, canonical_masks: list,
+                       predictions: list[PatternPrediction], body) -> list[GarmentResult]:
+        """The GarmentResults of the photo's garments (``masks`` outermost first), draped
+        by ``draper`` (None: not draped). Several garments are draped together as one
+        outfit, bottom layer first and each over the ones below (dwnb.drape's layering,
+        intersection-free between them); where the outfit does not drape, each garment
+        is draped alone, with its fallbacks (``errors["outfit"]`` says why)."""
+        n = len(predictions)
+        layers = [n - 1 - k for k in range(n)]  # outermost first: the last is layer 0
+        out = [GarmentResult(m, np.asarray(c, bool), p, None, layer=layer)
+               for m, c, p, layer in zip(masks, canonical_masks, predictions, layers)]
+        if draper is None:
+            return out
+        if n > 1:
+            outfit = self.drape_outfit(draper, predictions, body)
+            if outfit is not None:
+                result, indices = outfit
+                return [dataclasses.replace(g, drape=result, drape_index=index) for g, index in zip(out, indices)]
+        for k, g in enumerate(out):
+            prediction, alone = self.drape_prediction(draper, g.prediction, body)
+            out[k] = dataclasses.replace(g, prediction=prediction, drape=alone)
+        return out
+
+    def drape_outfit(self, draper: Draper, predictions: list[PatternPrediction],
+                     body) -> tuple[DrapeResult, list[int]] | None:
+        """All garments draped together, innermost first; the drape and, per prediction,
+        its garment's index in it; None (and ``errors["outfit"]``) where it fails."""
+        patterns = []
+        for k, p in enumerate(reversed(predictions)):  # innermost first
+            pattern = p.pattern.copy()
+            pattern.name = f"{p.pattern.name}@{k}"  # unique, to find each garment in the drape
+            patterns.append(pattern)
+        before = self.errors.get("drape")
+        draped = self.drape(draper, patterns, body)  # type: ignore[arg-type]
+        if draped is None:
+            self.errors["outfit"] = (f"the {len(patterns)} garments did not drape together ("
+                                     f"{self.errors.get('drape', '')}); each was draped alone")
+            if before is None:
+                self.errors.pop("drape", None)
+            else:
+                self.errors["drape"] = before
+            return None
+        names = [g.pattern.name for g in draped.garments]
+        n = len(predictions)
+        return draped, [names.index(f"{p.pattern.name}@{n - 1 - k}") for k, p in enumerate(predictions)]
 
     def drape_prediction(self, draper: Draper, prediction: PatternPrediction,
                          body) -> tuple[PatternPrediction, DrapeResult | None]:

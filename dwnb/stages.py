@@ -99,9 +99,11 @@ class Segmentation:
     garments: tuple = ()
 
     def garment_masks(self) -> tuple[np.ndarray, ...]:
-        """One (H, W) bool mask per garment to predict, outermost first. Today one: the
-        upper garment when the photo splits into two (the garment the predictor has
-        been trained to read), else the whole garment."""
+        """One (H, W) bool mask per garment to predict, outermost first: every garment
+        of ``garments`` where the segmenter tells them apart; else one, the upper
+        garment when the photo splits into two, or the whole garment."""
+        if self.garments:
+            return tuple(np.asarray(m, bool) for _, m in self.garments)
         return (self.upper if self.split else self.garment,)
 
 
@@ -315,9 +317,11 @@ class GarmentResult:
     mask            (H, W) bool the garment in the photo
     canonical_mask  (S, S) bool the garment in the canonical image
     prediction      its predicted pattern
-    drape           the drape on the fitted body, or None when draping was off or failed
+    drape           the drape on the fitted body, or None when draping was off or failed;
+                    the garments of an outfit draped together share one
     texture         its texture, or None without a texture stage
     layer           0 for the innermost garment, counting outwards
+    drape_index     which garment of ``drape`` this one is (``drape.garments[drape_index]``)
     """
 
     mask: np.ndarray
@@ -326,6 +330,7 @@ class GarmentResult:
     drape: DrapeResult | None = None
     texture: GarmentTexture | None = None
     layer: int = 0
+    drape_index: int = 0
 
     @property
     def pattern(self) -> Pattern:

@@ -209,3 +209,86 @@ def test_lazy_alternatives_are_made_once_and_only_when_the_fallback_needs_them()
     bad = LazyAlternatives(["tee"], make)  # a maker that does not keep its announcement is an error
     with pytest.raises(RuntimeError, match="announced"):
         bad[0]
+
+
+def _two_garment_segmenter(image, pose):
+    """The demo photo's garment split at the hips into two garments (a top over a bottom)."""
+    import dataclasses
+
+    from dwnb.segment.offline import segment
+
+    seg = segment(image, pose)
+    hip = int(0.5 * (pose.landmarks[23, 1] + pose.landmarks[24, 1]))
+    top, bottom = seg.garment.copy(), seg.garment.copy()
+    top[hip:], bottom[:hip] = False, False
+    return dataclasses.replace(seg, garments=(("upper", top), ("lower", bottom)), method="split at the hips")
+
+
+class _ByPosition:
+    """A predictor answering a tee for a garment above the hips, a skirt below."""
+
+    name = "by position"
+
+    def __call__(self, query, body=None):
+        from dwnb.pattern.templates import load_template
+        from dwnb.stages import PatternPrediction
+
+        rows = np.nonzero(query.photo_mask.any(axis=1))[0]
+        hip = 0.5 * (query.photo_landmarks[23, 1] + query.photo_landmarks[24, 1])
+        k = "tee" if rows.mean() < hip else "skirt_2_panels"
+        return PatternPrediction(load_template(k), k, "test")
+
+
+def test_every_garment_of_an_outfit_gets_its_own_prediction_and_pattern_files(tmp_path):
+    from dwnb import Pipeline
+
+    res = Pipeline(segmenter=_two_garment_segmenter, predictor=_ByPosition(), drape=False).run(DEMO)
+    assert [g.prediction.garment_class for g in res.garments] == ["tee", "skirt_2_panels"]
+    assert [g.layer for g in res.garments] == [1, 0]  # outermost first; the skirt is the inner layer
+    assert not (res.garments[0].mask & res.garments[1].mask).any()
+    files = res.save(tmp_path)
+    for name in ("pattern.json", "pattern.svg", "garment_1_pattern.json", "garment_1_pattern.dxf"):
+        assert name in files and (tmp_path / name).is_file()
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert [g["prediction"]["class"] for g in report["garments"]] == ["tee", "skirt_2_panels"]
+    assert [g["segment_class"] for g in report["garments"]] == ["upper", "lower"]
+
+
+def test_an_outfit_is_draped_together_bottom_up_else_garment_by_garment():
+    from types import SimpleNamespace
+
+    from dwnb.errors import PipelineError
+    from dwnb.pattern.templates import load_template
+    from dwnb.pipeline import _Run
+    from dwnb.stages import PatternPrediction
+
+    preds = [PatternPrediction(load_template(k), k, "test") for k in ("jacket", "tee", "skirt_2_panels")]
+    masks = [np.zeros((4, 4), bool)] * 3
+    calls = []
+
+    def draper(pattern, body, progress=None):
+        calls.append([p.name for p in pattern] if isinstance(pattern, list) else pattern.name)
+        if isinstance(pattern, list):
+            # the drape orders the layers by its own test: here the reverse of what it was given
+            return SimpleNamespace(garments=[SimpleNamespace(pattern=p) for p in reversed(pattern)])
+        return SimpleNamespace(garments=[SimpleNamespace(pattern=pattern)])
+
+    run = _Run(None)
+    out = run.drape_garments(draper, masks, masks, preds, None)
+    assert calls == [["skirt_2_panels@0", "tee@1", "jacket@2"]]  # innermost first
+    assert len({id(g.drape) for g in out}) == 1 and "outfit" not in run.errors
+    for g in out:  # each garment finds itself in the shared drape
+        assert g.drape.garments[g.drape_index].pattern.name.startswith(g.prediction.garment_class + "@")
+    assert [g.layer for g in out] == [2, 1, 0]
+
+    def no_outfits(pattern, body, progress=None):
+        if isinstance(pattern, list):
+            raise PipelineError("drape", "the layers intersect")
+        return draper(pattern, body)
+
+    calls.clear()
+    run = _Run(None)
+    out = run.drape_garments(no_outfits, masks, masks, preds, None)
+    assert "the layers intersect" in run.errors["outfit"] and "drape" not in run.errors
+    assert [g.drape.garments[0].pattern.name for g in out] == ["jacket", "tee", "skirt_2_panels"]
+    assert _Run(None).drape_garments(None, masks, masks, preds, None)[0].drape is None
