@@ -7,10 +7,13 @@ segmented garment.
         [--compare NAME=DIR ...] [--json FILE]
 
 A photo the pipeline refuses (no person found, too few landmarks, no garment) counts as
-wrong for every predictor. The pipeline predicts one garment a photo today (the upper
-garment where the segmenter splits the outfit, else the whole garment), so two scores:
-"kind right" (the predicted class is one of the photo's labelled garments) and "main
-right" (it is the photo's main garment: the lower garment, the dress or the jumpsuit).
+wrong for every predictor. The pipeline predicts every garment its segmenter finds
+(one with the GrabCut segmenter: the top where it splits an outfit, else the whole
+garment), so three scores: "kind right" (the first, outermost garment's predicted class
+is one of the photo's labelled garments), "main right" (one of the predicted garments is
+the photo's main garment: the lower garment, the dress or the jumpsuit) and "labelled
+garments found" (of every photo's labelled garment kinds, those some predicted garment
+names).
 """
 from __future__ import annotations
 
@@ -55,16 +58,21 @@ def run_photo(photo: dict, preds: dict) -> dict:
         res = dwnb.Pipeline(drape=False, predictor=next(iter(preds.values()))).run(ROOT / photo["file"])
     except dwnb.PipelineError as exc:
         return row | {"refused": str(exc), "seconds": time.perf_counter() - t0}
-    g = res.garments[0]
-    query = PredictInput(canonical=res.canonical.image, canonical_mask=g.canonical_mask,
-                         canonical_landmarks=res.canonical.target_landmarks, photo=res.image, photo_mask=g.mask,
-                         photo_landmarks=res.pose.landmarks, pose=res.pose)
     row["split"] = bool(res.segmentation.split)
+    row["segmenter"] = res.segmentation.method
+    labelled = [g["kind"] for g in photo["garments"] if g["kind"] != "other"]
+    first = next(iter(preds.values()))
     for name, p in preds.items():
-        pred = g.prediction if p is next(iter(preds.values())) else p(query, res.body)
-        row[name] = {"class": pred.garment_class, "kind_right": pred.garment_class in row["kinds"],
-                     "main_right": pred.garment_class == photo["main"],
-                     "confidence": pred.info.get("confidence", {}).get("mean_token_probability")}
+        classes = []
+        for g in res.garments:  # every garment the segmenter found, outermost first
+            query = PredictInput(canonical=res.canonical.image, canonical_mask=g.canonical_mask,
+                                 canonical_landmarks=res.canonical.target_landmarks, photo=res.image,
+                                 photo_mask=g.mask, photo_landmarks=res.pose.landmarks, pose=res.pose)
+            classes.append((g.prediction if p is first else p(query, res.body)).garment_class)
+        found = sum(1 for k in set(labelled) if k in classes)
+        row[name] = {"class": classes[0], "classes": classes, "kind_right": classes[0] in row["kinds"],
+                     "main_right": photo["main"] in classes, "garments_found": found,
+                     "garments_labelled": len(set(labelled))}
     row["seconds"] = time.perf_counter() - t0
     return row
 
@@ -83,19 +91,23 @@ def main() -> None:
         r = run_photo(photo, preds)
         rows.append(r)
         print(f"[{k}/{len(photos)}] {r['id']}: " + (f"refused ({r['refused'][:70]})" if "refused" in r else
-              ", ".join(f"{n} {r[n]['class']}" for n in preds)) + f"  (labels {', '.join(r['kinds'])})", flush=True)
+              ", ".join(f"{n} {'+'.join(r[n]['classes'])}" for n in preds)) + f"  (labels {', '.join(r['kinds'])})", flush=True)
     n = len(rows)
     refused = [r for r in rows if "refused" in r]
     print(f"\n{n} photos, {len(refused)} refused by the pipeline:",
           dict(Counter(r["refused"].split(":")[0] for r in refused)))
-    print("| predictor | kind right | main right |\n| --- | --- | --- |")
+    print("| predictor | kind right | main right | labelled garments found |\n| --- | --- | --- | --- |")
     summary = {"photos": n, "refused": len(refused), "predictors": {}}
     for name in preds:
         kind = sum(r[name]["kind_right"] for r in rows if name in r)
         main_ = sum(r[name]["main_right"] for r in rows if name in r)
+        labelled = sum(len({g["kind"] for g in p["garments"] if g["kind"] != "other"}) for p in photos)
+        found = sum(r[name]["garments_found"] for r in rows if name in r)
         summary["predictors"][name] = {"kind_right": kind / n, "main_right": main_ / n,
+                                       "garments_found": found / labelled,
                                        "classes": dict(Counter(r[name]["class"] for r in rows if name in r))}
-        print(f"| {name} | {kind}/{n} ({kind / n:.0%}) | {main_}/{n} ({main_ / n:.0%}) |")
+        print(f"| {name} | {kind}/{n} ({kind / n:.0%}) | {main_}/{n} ({main_ / n:.0%}) | {found}/{labelled} "
+              f"({found / labelled:.0%}) |")
     if args.json:
         args.json.write_text(json.dumps({"summary": summary, "rows": rows}, indent=1))
 

@@ -297,7 +297,11 @@ class Pipeline:
             assert canonical.target_landmarks is not None
             return seg, [canonical.warp.warp_mask(m) for m in seg.garment_masks()], canonical.target_landmarks
         cpose = self.pose_estimator(canonical.image)
-        return seg, list(self.segmenter(canonical.image, cpose).garment_masks()), cpose.landmarks
+        cmasks = list(self.segmenter(canonical.image, cpose).garment_masks())
+        if len(cmasks) != len(seg.garment_masks()):  # the generated image segments otherwise: by overlap order
+            empty = np.zeros(canonical.image.shape[:2], bool)
+            cmasks = (cmasks + [empty] * len(seg.garment_masks()))[:len(seg.garment_masks())]
+        return seg, cmasks, cpose.landmarks
 
 
 def _fit(estimate: PoseEstimate) -> BodyFit:

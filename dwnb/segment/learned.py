@@ -5,8 +5,9 @@ The network (``dwnb.segment.model``, trained by ``dwnb train-segmenter``, shippe
 background, person (skin, hair, shoes), upper, lower, one-piece and outer garment.
 The photo is letterboxed to the network's square input, and the logits are mapped
 back to the photo's pixels before the arg-max. Each garment class with at least
-``min_pixels`` pixels is one garment of the photo (an outfit of a jacket over a tee
-over trousers has three), listed outermost first in ``Segmentation.garments``.
+``min_pixels`` pixels and ``min_share`` of the person's is one garment of the photo (an
+outfit of a jacket over a tee over trousers has three), listed outermost first in
+``Segmentation.garments``; smaller specks of a class are left out of the garments.
 
 The ``Segmentation`` keeps the fields the GrabCut segmenter fills: ``person``,
 ``garment`` (every garment pixel), ``upper`` / ``lower`` (the garments above and
@@ -40,7 +41,8 @@ class LearnedSegmenter:
 
     name = "learned"
 
-    def __init__(self, model: str | Path | None = None, min_pixels: int = 150, threads: int | None = None):
+    def __init__(self, model: str | Path | None = None, min_pixels: int = 150, min_share: float = 0.04,
+                 threads: int | None = None):
         import torch
 
         from dwnb.segment.train import load_segmenter
@@ -53,6 +55,7 @@ class LearnedSegmenter:
         self.net = load_segmenter(folder)
         self.size = int(self.net.config.size)
         self.min_pixels = int(min_pixels)
+        self.min_share = float(min_share)
         if threads:
             torch.set_num_threads(int(threads))
 
@@ -81,7 +84,8 @@ class LearnedSegmenter:
     def __call__(self, image: np.ndarray, pose: PoseEstimate | None = None) -> Segmentation:
         cls = self.classes(image)
         masks = {c: cls == SEG_CLASSES.index(c) for c in LAYER_ORDER}
-        garments = tuple((c, masks[c]) for c in LAYER_ORDER if masks[c].sum() >= self.min_pixels)
+        least = max(self.min_pixels, self.min_share * float((cls >= SEG_CLASSES.index("person")).sum()))
+        garments = tuple((c, masks[c]) for c in LAYER_ORDER if masks[c].sum() >= least)
         garment = cls >= SEG_CLASSES.index("upper")
         upper = masks["outer"] | masks["one_piece"] | masks["upper"]
         lower = masks["lower"]
