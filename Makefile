@@ -20,7 +20,7 @@ DATA_SEED ?= 0
 DATA_WORKERS ?= 1
 DATA_RAY ?=
 
-.PHONY: all sysdeps venv install build test typecheck demo bench clean data model
+.PHONY: all sysdeps venv install build test typecheck demo bench clean data model segmenter
 
 all: install
 
@@ -91,6 +91,16 @@ model: install
 	  --steps $(MODEL_STEPS) --val-every 250 --seed $(MODEL_SEED) --threads 1
 	mkdir -p dwnb/data/models/transformer
 	cp $(MODEL_TMP)/model.safetensors $(MODEL_TMP)/config.json $(MODEL_TMP)/MODEL_CARD.md dwnb/data/models/transformer/
+
+# The shipped garment segmenter (dwnb/data/models/segmenter/): `dwnb train-segmenter` on every
+# photo of DATA_OUT's training split for SEG_STEPS steps, resumable (SEG_TMP keeps the state).
+SEG_STEPS ?= 1500
+SEG_TMP ?= $(HOME)/dwnb-data/segmenter
+segmenter: install
+	nice -n 10 $(VENV)/bin/dwnb train-segmenter --data $(DATA_OUT) --out $(SEG_TMP) --steps $(SEG_STEPS) --seed 0 \
+	  --threads 1
+	mkdir -p dwnb/data/models/segmenter
+	cp $(SEG_TMP)/model.safetensors $(SEG_TMP)/config.json $(SEG_TMP)/MODEL_CARD.md dwnb/data/models/segmenter/
 
 typecheck: install
 	$(PY) -m mypy

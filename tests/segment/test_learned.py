@@ -74,3 +74,33 @@ def test_train_segmenter_trains_resumes_and_ships_safetensors(trained, capsys):
     assert main(["train-segmenter", "--data", str(out), "--out", str(out.parent / "x"), "--size", "65"]) == 2
     with pytest.raises(ValueError, match="not a dwnb segmenter"):
         LearnedSegmenter(out.parent)
+
+
+def _shipped() -> bool:
+    from dwnb.segment.learned import shipped_segmenter_available
+
+    return shipped_segmenter_available()
+
+
+@pytest.mark.skipif(not _shipped(), reason="no shipped segmenter in this install")
+def test_the_shipped_segmenter_finds_the_demo_garment_and_is_the_default():
+    """The shipped model on the bundled render (a hooded jacket over plain underclothes):
+    its person and garment agree with the GrabCut segmenter's on this plain render, it
+    gives one garment, and the pipeline uses it with GrabCut as its fallback."""
+    from PIL import Image
+
+    import dwnb
+    from dwnb.body.estimate import estimate_pose
+    from dwnb.segment.learned import LearnedSegmenter
+    from dwnb.segment.offline import segment
+
+    photo = np.asarray(Image.open(DEMO / "person.png").convert("RGB"))
+    learned, grabcut = LearnedSegmenter()(photo), segment(photo, estimate_pose(photo))
+
+    def iou(a, b):
+        return (a & b).sum() / (a | b).sum()
+
+    assert iou(learned.person, grabcut.person) > 0.8 and iou(learned.garment, grabcut.garment) > 0.6
+    assert len(learned.garments) == 1 and learned.garment_masks()[0].sum() > 0.6 * grabcut.garment.sum()
+    seg = dwnb.Pipeline(drape=False).segmenter
+    assert "learned" in getattr(seg, "name", "") and seg(photo, estimate_pose(photo)).method == "learned"
