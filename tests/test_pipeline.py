@@ -51,7 +51,9 @@ def test_run_keeps_every_stage(result):
 
 def test_progress_reports_stages_in_order(result):
     stages = [s for s in _SEEN if not s.startswith("drape:")]
-    assert stages == ["load", "pose", "canonicalise", "segment", "fit", "predict", "drape"]
+    # the drape stage is reported once per candidate it tries (the drape fallback)
+    once = [s for k, s in enumerate(stages) if k == 0 or s != stages[k - 1]]
+    assert once == ["load", "pose", "canonicalise", "segment", "fit", "predict", "drape"]
     assert any(s.startswith("drape:") for s in _SEEN)
 
 

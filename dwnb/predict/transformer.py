@@ -56,7 +56,7 @@ class TransformerPredictor:
     name = "transformer"
 
     def __init__(self, model: str | Path | None = None, threads: int | None = None, candidates: int = 3,
-                 min_alternative: float = 0.02, project: str = "auto"):
+                 min_alternative: float = 0.0, project: str = "auto"):
         import torch
 
         from dwnb.backbone import ImageEncoder
