@@ -254,6 +254,22 @@ def test_every_garment_of_an_outfit_gets_its_own_prediction_and_pattern_files(tm
     report = json.loads((tmp_path / "report.json").read_text())
     assert [g["prediction"]["class"] for g in report["garments"]] == ["tee", "skirt_2_panels"]
     assert [g["segment_class"] for g in report["garments"]] == ["upper", "lower"]
+    # the notebook view: one pattern tab per garment
+    import ipywidgets as widgets
+
+    import dwnb
+
+    view = dwnb.show(res)
+    tabs = [w for w in _widgets(view) if isinstance(w, widgets.Tab)]
+    assert any(len(t.children) == 2 and t.get_title(1).startswith("1: skirt_2_panels") for t in tabs)
+    assert len(view.pattern_views) == 2
+
+
+def _widgets(widget):
+    out = [widget]
+    for child in getattr(widget, "children", ()):
+        out += _widgets(child)
+    return out
 
 
 def test_an_outfit_is_draped_together_bottom_up_else_garment_by_garment():

@@ -138,12 +138,28 @@ class PipelineView(StageView):
                           caption="garment masks: blue upper, orange lower, green other"
                                   + ("" if result.segmentation.split else " (one garment)"), width=min(width, 480))
         pose = ImageView(draw_landmarks(result.image, result.pose), caption="pose landmarks", width=min(width, 480))
-        pattern_note = widgets.HTML(_prediction_note(p))
-        self.pattern_view = PatternView(p.pattern)
+        # one pattern view per garment (outermost first); several garments in tabs
+        self.pattern_views = [PatternView(g.prediction.pattern) for g in result.garments]
+        self.pattern_view = self.pattern_views[0]
+        pattern_pages = [widgets.VBox([widgets.HTML(_prediction_note(g.prediction)), v])
+                         for g, v in zip(result.garments, self.pattern_views)]
+        if len(pattern_pages) == 1:
+            pattern_page: widgets.Widget = pattern_pages[0]
+        else:
+            pattern_page = widgets.Tab(children=pattern_pages)
+            for k, g in enumerate(result.garments):
+                pattern_page.set_title(k, f"{k}: {g.prediction.garment_class} (layer {g.layer})")
         pages = [("Photo", photo), ("Canonical", canonical), ("Masks", masks), ("Pose", pose),
-                 ("Pattern", widgets.VBox([pattern_note, self.pattern_view]))]
+                 ("Pattern", pattern_page)]
+        drapes = [g.drape for g in result.garments]
         if result.drape is not None:
-            self.view3d = DrapeView(result.drape, width=width)
+            views: list[widgets.Widget] = [DrapeView(result.drape, width=width)]
+            if len(result.drape.garments) > 1:
+                views.insert(0, widgets.HTML(f"<b>the outfit</b>: {len(result.drape.garments)} garments draped "
+                                             "together, the innermost first"))
+            # garments draped one by one (the outfit did not drape together): a view each
+            views += [DrapeView(d, width=width) for d in drapes[1:] if d is not None and d is not result.drape]
+            self.view3d = views[0] if len(views) == 1 else widgets.VBox(views)
         else:
             self.view3d = widgets.VBox([BodyView(result.body, width=width), widgets.HTML(
                 "<i>not draped</i>" + (f": {html.escape(result.errors['drape'])}" if "drape" in result.errors else ""))])
