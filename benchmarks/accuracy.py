@@ -3,13 +3,15 @@ same split of a generated dataset (dwnb.predict.evaluate, METRICS.md's metrics).
 
     python benchmarks/accuracy.py --data DIR --model DIR [--ablations DIR] [--splits test,val]
         [--inputs truth,estimated] [--no-baselines] [--projections] [--compare NAME=DIR ...]
-        [--chamfer N] [--json FILE]
+        [--chamfer N] [--canonical offline,none,true] [--json FILE]
 
 --model is the transformer to compare with the baselines (default the shipped one);
 --compare NAME=DIR ... adds other transformers (the previous model) to the same tables;
 --ablations a folder holding abl_full, abl_no_canonical, abl_no_pose, abl_no_fusion
 (each a `dwnb train` output, trained for the same steps: `dwnb train --ablation ...`).
 Retrieval indexes the dataset's training split; majority answers its most common class.
+--canonical (truth inputs) also scores every predictor with the canonical stream from
+another source: none (zeros) or the sample's true canonical render (an upper bound).
 --chamfer N drapes each predictor's prediction for the first view of up to N garments
 (design x garment) of the split on that sample's body and gives the Chamfer distance to
 the true drape (METRICS.md: symmetric mean squared distance in m^2, as the paper's CD
@@ -58,6 +60,8 @@ def main() -> None:
     ap.add_argument("--inputs", default="truth")
     ap.add_argument("--chamfer", type=int, default=0, metavar="N",
                     help="drape the predictions of up to N garments of the split for the Chamfer distance")
+    ap.add_argument("--canonical", default="offline",
+                    help="truth inputs' canonical stream, comma-separated: offline (the pipeline's), none, true")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
     from dwnb.predict.evaluate import evaluate, examples, make_predictor
@@ -81,14 +85,18 @@ def main() -> None:
     for inputs in args.inputs.split(","):
         for split in args.splits.split(","):
             print(f"\n### {split} split, {inputs} inputs\n\n{HEAD}\n|" + " --- |" * (len(KEYS) + 3))
-            prepared = list(examples(args.data, split, inputs))  # the same inputs for every predictor
-            for name, predictor in runs:
-                if inputs == "estimated" and name.startswith("ablation"):
-                    continue
-                r = evaluate(args.data, predictor, split=split, inputs=inputs, prepared=prepared,
-                             chamfer_designs=args.chamfer)
-                out[f"{inputs}/{split}/{name}"] = r
-                print(row(name, r["overall"], r["chamfer"]), flush=True)
+            sources = args.canonical.split(",") if inputs == "truth" else ["offline"]
+            for source in sources:
+                # the same inputs for every predictor
+                prepared = list(examples(args.data, split, inputs, canonical=source))
+                for name, predictor in runs:
+                    if inputs == "estimated" and name.startswith("ablation"):
+                        continue
+                    label = name if source == "offline" else f"{name} (canonical: {source})"
+                    r = evaluate(args.data, predictor, split=split, inputs=inputs, prepared=prepared,
+                                 chamfer_designs=args.chamfer if source == "offline" else 0)
+                    out[f"{inputs}/{split}/{label}"] = r
+                    print(row(label, r["overall"], r["chamfer"]), flush=True)
             for name in [n for n in ("transformer", "retrieval") if f"{inputs}/{split}/{n}" in out]:
                 print(f"\nper class, {name}:\n\n" + HEAD.replace("predictor", "class") + "\n|" + " --- |" * (len(KEYS) + 3))
                 for k, m in out[f"{inputs}/{split}/{name}"]["per_class"].items():

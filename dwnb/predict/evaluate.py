@@ -21,6 +21,7 @@ designs (draping takes minutes each: 0 leaves it out).
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from collections import Counter
@@ -94,11 +95,15 @@ def _query(img, mask, pose, canonical) -> PredictInput:
 
 def examples(dataset: str | Path, split: str = "test", inputs: str = "truth", views: int | None = None,
              designs: int | None = None, noise: float = 0.02, seed: int = 0,
-             segmenter: Callable | None = None) -> Iterator[EvalExample]:
+             segmenter: Callable | None = None, canonical: str = "offline") -> Iterator[EvalExample]:
     """The examples of ``split`` (``"all"``: every split) of the finished layout-2
     samples of ``dataset``: at most ``views`` views per design (evenly spread) and
     ``designs`` designs (first in index order); see the module doc for ``inputs``
-    (``segmenter``: the estimated inputs' segment stage, default the pipeline's)."""
+    (``segmenter``: the estimated inputs' segment stage, default the pipeline's).
+    ``canonical`` (truth inputs): the canonical stream from the ``"offline"``
+    canonicaliser (as the pipeline), ``"none"`` (no canonical image: the stream is
+    zeros) or the sample's ``"true"`` canonical render of the garment alone in the
+    T-pose (canonical_<i>.png and its mask: an upper bound for any canonicaliser)."""
     from PIL import Image
 
     from dwnb.body import Shape, make_body
@@ -110,6 +115,8 @@ def examples(dataset: str | Path, split: str = "test", inputs: str = "truth", vi
 
     if inputs not in ("truth", "estimated"):
         raise ValueError(f"inputs: expected 'truth' or 'estimated', got {inputs!r}")
+    if canonical not in CANONICAL_SOURCES:
+        raise ValueError(f"canonical: expected one of {', '.join(CANONICAL_SOURCES)}, got {canonical!r}")
     root = Path(dataset)
     rows = [r for r in finished_samples(root) if split == "all" or r["split"] == split]
     if not rows:
@@ -159,8 +166,25 @@ def examples(dataset: str | Path, split: str = "test", inputs: str = "truth", vi
                 if shared["canonical"] is None:
                     yield EvalExample(**base, query=None, body=None, refused=shared["refused"])
                     continue
-                yield EvalExample(**base, query=_query(img, mask, shared["pose"], shared["canonical"]),
-                                  body=truth_body)
+                query = _query(img, mask, shared["pose"], shared["canonical"])
+                if canonical == "none":
+                    query = dataclasses.replace(query, canonical=None, canonical_mask=None)
+                elif canonical == "true":
+                    query = dataclasses.replace(query, **_true_canonical(folder, g))
+                yield EvalExample(**base, query=query, body=truth_body)
+
+
+#: where the truth inputs' canonical stream comes from (``examples(canonical=...)``)
+CANONICAL_SOURCES = ("offline", "none", "true")
+
+
+def _true_canonical(folder: Path, garment: dict) -> dict:
+    """The sample's own canonical render of ``garment`` alone in the T-pose and its mask."""
+    from PIL import Image
+
+    c = garment["canonical"]
+    return {"canonical": np.asarray(Image.open(folder / c["image"]).convert("RGB")),
+            "canonical_mask": np.asarray(Image.open(folder / c["mask"])) > 127}
 
 
 class MajorityPredictor:

@@ -158,3 +158,17 @@ def test_transformer_predictor_gives_a_valid_pattern_with_its_confidence(data, t
         predictor(type(ex.query)(canonical=ex.query.canonical, canonical_mask=ex.query.canonical_mask), ex.body)
     with pytest.raises(ValueError, match="not a dwnb model"):
         TransformerPredictor(data)
+
+
+def test_eval_examples_take_the_canonical_stream_from_the_chosen_source(data):
+    """Truth inputs with the offline canonicaliser's image, none, or the sample's own
+    canonical render (the upper bound of issue 18's canonicaliser measure)."""
+    from dwnb.predict.evaluate import examples
+
+    offline, none, true = (next(examples(data, "val", canonical=c)) for c in ("offline", "none", "true"))
+    assert offline.query.canonical is not None and none.query.canonical is None
+    assert none.query.photo_mask.sum() == offline.query.photo_mask.sum()
+    assert true.query.canonical_mask.any() and true.query.canonical.shape[:2] == true.query.canonical_mask.shape
+    assert not np.array_equal(true.query.canonical_mask, offline.query.canonical_mask)
+    with pytest.raises(ValueError, match="canonical: expected one of"):
+        next(examples(data, "val", canonical="vlm"))
