@@ -55,6 +55,10 @@ class CanonicalImage:
                       generated image, whose masks are segmented afresh
     target_landmarks  (33, 2) pixels: where the warp put each pose landmark (None without a warp)
     info              backend details worth keeping (model name, timings, retries), never secrets
+    mask              (S, S) bool the person as the canonical image shows them: what the photo
+                      saw; the rest is background, so a part a partial view does not show (the
+                      head of a chin crop, the legs of a waist-up photo) stays empty (None
+                      where the canonicaliser does not say)
     """
 
     image: np.ndarray
@@ -63,6 +67,7 @@ class CanonicalImage:
     warp: CanonicalWarp | None = None
     target_landmarks: np.ndarray | None = None
     info: dict = field(default_factory=dict)
+    mask: np.ndarray | None = None
 
 
 @runtime_checkable

@@ -101,4 +101,5 @@ class OfflineCanonicaliser:
                 "size": self.size,
                 "seconds": {"pose": round(t_pose - start, 4), "warp": round(t_warp - t_pose, 4),
                             "resample": round(t_end - t_warp, 4), "total": round(t_end - start, 4)}}
-        return CanonicalImage(out, self.name, None, warp=warp, target_landmarks=warp.target_landmarks, info=info)
+        return CanonicalImage(out, self.name, None, warp=warp, target_landmarks=warp.target_landmarks, info=info,
+                              mask=alpha > 0.5)

@@ -161,6 +161,24 @@ def test_unseen_limb_takes_the_default_t_pose(scene):
     assert abs((wrist[0] - shoulder[0]) - (target[15, 0] - target[11, 0])) < 0.05 * SIZE
 
 
+def test_a_partial_view_leaves_what_it_does_not_show_empty(scene, canonicaliser):
+    """A photo cut above the knees: the canonical image shows the body down to the cut
+    and nothing below it; its mask says which pixels the photo saw."""
+    body, camera, photo, full = scene("a_pose")
+    uv, _ = camera.project(body.keypoints)
+    knee = int(uv[[body.keypoint_names.index(n) for n in ("left_knee", "right_knee")], 1].min())
+    crop = np.ascontiguousarray(photo[:knee - 20])
+    part = canonicaliser(crop, pose=estimate_pose(crop))
+    assert full.mask is not None and part.mask is not None and part.mask.shape == part.image.shape[:2]
+    ankle_row = int(full.target_landmarks[[27, 28], 1].mean())
+    hip_row = int(full.target_landmarks[[23, 24], 1].mean())
+    assert full.mask[ankle_row - 5:ankle_row + 5].any()          # the full view reaches the ankles
+    assert not part.mask[ankle_row - 5:].any()                   # the cut view: nothing at the ankles
+    assert part.mask[hip_row - 5:hip_row + 5].any()              # and its hips are there
+    bg = np.array(CANONICAL_BACKGROUND)
+    assert (np.abs(part.image[~part.mask].astype(int) - bg).max(axis=1) <= 2).mean() > 0.95
+
+
 def test_bad_images_fail_early(canonicaliser):
     with pytest.raises(ValueError, match="dtype uint8"):
         canonicaliser(np.zeros((128, 128, 3), np.float32))
