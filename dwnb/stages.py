@@ -218,11 +218,6 @@ class LazyAlternatives(Sequence["PatternPrediction"]):
     def __getitem__(self, i: int | slice):
         return self._all()[i]
 
-    def __eq__(self, other: object) -> bool:
-        if isinstance(other, Sequence):
-            return len(self) == len(other) and (len(self) == 0 or tuple(self._all()) == tuple(other))
-        return NotImplemented
-
     def __repr__(self) -> str:
         return f"LazyAlternatives({list(self.classes)}, made={self.made})"
 

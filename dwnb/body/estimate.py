@@ -237,14 +237,13 @@ def _from_person_mask(rgb: np.ndarray, people: list):
         raise ValueError("image: no person found (neither mediapipe's pose detector nor its person "
                          "segmentation saw anyone)")
     H, W = rgb.shape[:2]
-    with _lock:
-        roi = landmarks_in_box(rgb, people[0][1])
-        if roi.presence < MIN_PRESENCE and len(people) > 1:
-            # one person the frame cut into several regions (a waist-down crop: two legs)
-            boxes = np.array([b for _, b in people])
-            union = (boxes[:, 0].min(), boxes[:, 1].min(), boxes[:, 2].max(), boxes[:, 3].max())
-            whole = landmarks_in_box(rgb, union)
-            roi = whole if whole.presence > roi.presence else roi
+    roi = landmarks_in_box(rgb, people[0][1])  # (roi_pose holds its own model's lock)
+    if roi.presence < MIN_PRESENCE and len(people) > 1:
+        # one person the frame cut into several regions (a waist-down crop: two legs)
+        boxes = np.array([b for _, b in people])
+        union = (boxes[:, 0].min(), boxes[:, 1].min(), boxes[:, 2].max(), boxes[:, 3].max())
+        whole = landmarks_in_box(rgb, union)
+        roi = whole if whole.presence > roi.presence else roi
     if roi.presence < MIN_PRESENCE:
         raise ValueError(f"image: no person found (mediapipe's pose detector saw nobody, and its landmark model "
                          f"on the person-shaped region gives a person presence of {roi.presence:.2f})")

@@ -22,6 +22,7 @@ from __future__ import annotations
 import os
 import threading
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -29,7 +30,6 @@ __all__ = ["RoiLandmarks", "landmarks_in_box", "landmark_model_path"]
 
 _INPUT = 256
 _lock = threading.Lock()
-_nets: dict = {}
 
 
 def landmark_model_path() -> str:
@@ -42,12 +42,11 @@ def landmark_model_path() -> str:
     return path
 
 
+@lru_cache(maxsize=1)
 def _net():
     import cv2
 
-    if "landmarks" not in _nets:
-        _nets["landmarks"] = cv2.dnn.readNetFromTFLite(landmark_model_path())
-    return _nets["landmarks"]
+    return cv2.dnn.readNetFromTFLite(landmark_model_path())
 
 
 @dataclass(frozen=True)
@@ -115,7 +114,7 @@ def landmarks_in_box(rgb: np.ndarray, box: tuple, refinements: int = 2) -> RoiLa
                 pixels, vis, world, presence, _ = _run(rgb, cx, cy, side, False)
                 if best is None or presence > best[3]:
                     best = (pixels, vis, world, presence, (cx, cy, side))
-                c, e = pixels[33], pixels[34] if len(pixels) > 34 else pixels[33]
+                c, e = pixels[33], pixels[34]
                 nside = 2.5 * float(np.linalg.norm(e - c))
                 if not (np.isfinite(nside) and 0.2 * side0 < nside < 6 * side0):
                     break

@@ -76,9 +76,7 @@ def _estimated(img: np.ndarray, mask: np.ndarray, canon, segment) -> tuple[Predi
         canonical = canon(img, pose=pose)
     except ValueError as exc:
         return None, None, str(exc)
-    seg = segment(img, pose)
-    # each garment's own mask where the segmenter tells garments apart, else its one mask
-    masks = [np.asarray(m, bool) for m in ([m for _, m in seg.garments] or seg.garment_masks())]
+    masks = [np.asarray(m, bool) for m in segment(img, pose).garment_masks()]  # one per garment found
     ious = [_iou(m, mask) for m in masks]
     if not ious or max(ious) < _MIN_IOU:
         return None, None, f"no segmented garment overlaps it (best IoU {max(ious, default=0.0):.2f})"
@@ -103,7 +101,7 @@ def examples(dataset: str | Path, split: str = "test", inputs: str = "truth", vi
     ``canonical`` (truth inputs): the canonical stream from the ``"offline"``
     canonicaliser (as the pipeline), ``"none"`` (no canonical image: the stream is
     zeros) or the sample's ``"true"`` canonical render of the garment alone in the
-    T-pose (canonical_<i>.png and its mask: an upper bound for any canonicaliser)."""
+    T-pose (canonical_<i>.png and its mask, as the generator rendered it)."""
     from PIL import Image
 
     from dwnb.body import Shape, make_body

@@ -16,6 +16,7 @@ The pose estimate is not needed (accepted for the Segmenter protocol).
 """
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -110,8 +111,6 @@ class WithFallback:
         return f"WithFallback({self.segmenter!r})"
 
     def __call__(self, image: np.ndarray, pose: PoseEstimate) -> Segmentation:
-        import dataclasses
-
         from dwnb.segment.offline import segment
 
         seg = self.segmenter(image, pose)
