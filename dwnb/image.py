@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
-__all__ = ["load_image", "to_png_bytes", "from_image_bytes", "MIN_SIDE", "MAX_SIDE"]
+__all__ = ["load_image", "to_png_bytes", "from_image_bytes", "srgb_to_linear", "linear_to_srgb", "MIN_SIDE", "MAX_SIDE"]
 
 MIN_SIDE = 64     # px: smaller images carry too little of a person to read a garment from
 MAX_SIDE = 2048   # px: larger images are downscaled (keeps every stage's cost bounded)
@@ -84,3 +84,15 @@ def from_image_bytes(data: bytes, what: str) -> np.ndarray:
             return _from_pil(img, what)
     except (UnidentifiedImageError, OSError):
         raise ValueError(f"{what}: the returned data is not an image") from None
+
+
+def srgb_to_linear(c: np.ndarray) -> np.ndarray:
+    """sRGB values in [0, 1] (clipped) to linear light (the IEC 61966-2-1 curve)."""
+    c = np.clip(np.asarray(c, dtype=np.float64), 0, 1)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def linear_to_srgb(c: np.ndarray) -> np.ndarray:
+    """Linear light in [0, 1] (clipped) to sRGB values in [0, 1]."""
+    c = np.clip(np.asarray(c, dtype=np.float64), 0, 1)
+    return np.where(c <= 0.0031308, c * 12.92, 1.055 * c ** (1 / 2.4) - 0.055)

@@ -8,7 +8,7 @@ A photo flows through the stages in this order (docs/architecture.md):
     fit           PoseEstimate                -> BodyFit          (dwnb.body.fit)
     predict       PredictInput, Body          -> PatternPrediction (dwnb.predict), per garment
     drape         Pattern, Body               -> DrapeResult      (dwnb.drape), per garment
-    texture       (to come)                   -> GarmentTexture, per garment
+    texture       photo, camera, DrapeResult  -> GarmentTexture   (dwnb.texture), per garment
 
 Every output is a frozen dataclass (never a dict); ``dwnb.pipeline.PipelineResult``
 keeps them all, one ``GarmentResult`` per garment of the photo. PoseEstimate and
@@ -27,6 +27,7 @@ import numpy as np
 from dwnb.body.body import Body
 from dwnb.body.estimate import PoseEstimate
 from dwnb.body.fit import BodyFit
+from dwnb.core.camera import Camera
 from dwnb.errors import Cancelled, PipelineError
 from dwnb.mesh.garment import Garment
 from dwnb.pattern.pattern import Pattern
@@ -36,7 +37,7 @@ if TYPE_CHECKING:
 
 __all__ = ["BodyFit", "Cancelled", "CanonicalImage", "Canonicaliser", "DrapeReport", "DrapeResult", "Draper",
            "Fitter", "GarmentResult", "GarmentTexture", "LazyAlternatives", "PatternPrediction", "PipelineError", "PoseEstimate",
-           "PoseEstimator", "PredictInput", "Predictor", "Progress", "Segmentation", "Segmenter"]
+           "PoseEstimator", "PredictInput", "Predictor", "Progress", "Segmentation", "Segmenter", "Texturer"]
 
 # progress(stage, k, total) before each stage (and within long ones); returning False cancels
 Progress = Callable[[str, int, int], object]
@@ -295,18 +296,47 @@ class Draper(Protocol):
 # --- texture -----------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
 class GarmentTexture:
-    """A garment's fabric in its pattern's own UV (the panels' 2D layout, cm).
+    """A garment's fabric in its pattern's own UV (the atlas of ``Garment.atlas_uv()``:
+    the panels laid out flat, true to scale, in their own 2D frame).
 
-    image          (H, W, 3) uint8 RGB texture atlas
-    coverage       (H, W) bool texels seen in the photo (the rest is filled)
-    texels_per_cm  resolution of the atlas
+    image          (N, N, 3) uint8 sRGB atlas (row 0 at v = 1, as glTF images)
+    coverage       (N, N) bool texels seen in the photo (the rest of the panels is filled)
+    texels_per_cm  resolution of the atlas (N / atlas_cm)
     method         which texture stage made it
+    atlas_cm       the atlas side in cm
+    inside         (N, N) bool texels inside a panel
+    panels         panel name -> PanelImage (RGBA, alpha 0 outside the panel) in the panel's frame
+    panel_seen     panel name -> (h, w) bool seen texels of that PanelImage
+    fills          panel name -> how its unseen texels were filled
+    stats          figures: texel counts, seam differences, seconds
     """
 
     image: np.ndarray
     coverage: np.ndarray
     texels_per_cm: float
     method: str
+    atlas_cm: float = 0.0
+    inside: np.ndarray | None = None
+    panels: dict = field(default_factory=dict)
+    panel_seen: dict = field(default_factory=dict)
+    fills: dict = field(default_factory=dict)
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def seen_share(self) -> float:
+        """The share of the garment's texels that the photo shows."""
+        inside = self.inside if self.inside is not None else np.ones(self.coverage.shape, bool)
+        return float((self.coverage & inside).sum() / max(int(inside.sum()), 1))
+
+
+@runtime_checkable
+class Texturer(Protocol):
+    """Paints garment ``index`` of ``drape`` (draped in the photo's pose) from ``image``
+    seen through ``camera``; ``mask`` (H, W) bool is that garment in the photo and
+    ``occluders`` ((vertices, faces) pairs) whatever else may hide it."""
+
+    def __call__(self, image: np.ndarray, camera: Camera, drape: DrapeResult, index: int, mask: np.ndarray,
+                 occluders: Sequence[tuple[np.ndarray, np.ndarray]] = ()) -> GarmentTexture: ...
 
 
 # --- one garment of a photo ----------------------------------------------------------

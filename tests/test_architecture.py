@@ -24,6 +24,7 @@ FLOORS = (
     ("dwnb.stages",),
     ("dwnb.canonicalise",),
     ("dwnb.drape",),
+    ("dwnb.texture",),
     ("dwnb.dataset",),
     ("dwnb.segment",),
     ("dwnb.predict",),

@@ -49,7 +49,7 @@ def garment_look(rng: np.random.Generator, garment: Garment) -> dict:
     stripes or checks of a random period in cm, laid on the panels' own 2D frame (so
     they follow the cut, as printed fabric does). Returns {"kind", "colors" or "uv" and
     "texture", "description"}."""
-    from dwnb.mesh.garment import _atlas_layout
+    from dwnb.mesh.garment import atlas_layout
 
     kind = rng.choice(["solid", "solid", "stripes", "checks"])
     a = _random_colour(rng)
@@ -59,7 +59,7 @@ def garment_look(rng: np.random.Generator, garment: Garment) -> dict:
     b = np.clip(a * rng.uniform(0.3, 0.6) + rng.uniform(0.3, 0.6) * _random_colour(rng), 0, 1)
     period = float(rng.uniform(1.5, 6.0))      # cm
     angle = float(rng.uniform(0, np.pi))
-    _, size = _atlas_layout(garment, 2.0)          # the atlas side in cm (atlas_uv = cm / size)
+    _, size = atlas_layout(garment, 2.0)          # the atlas side in cm (atlas_uv = cm / size)
     res = 512
     ii, jj = np.meshgrid(np.arange(res) + 0.5, np.arange(res) + 0.5, indexing="ij")
     # texture pixel -> atlas cm (row 0 at v = 1, as trimesh/glTF images are stored)

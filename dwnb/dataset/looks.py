@@ -79,7 +79,7 @@ def fabric(rng: np.random.Generator, garment: Garment, kind: str | None = None, 
     view with supersample 2: ~4 mm, 256-512 texels); 2048 suits close-ups. Render with
     RenderMesh(garment vertices, faces, uv=garment.atlas_uv(), texture=fabric.albedo),
     and fabric.height through dwnb.dataset.photo.bump_shade."""
-    from dwnb.mesh.garment import _atlas_layout
+    from dwnb.mesh.garment import atlas_layout
 
     if kind is None:
         kind = str(rng.choice(list(FABRIC_KINDS), p=list(FABRIC_KINDS.values())))
@@ -87,7 +87,7 @@ def fabric(rng: np.random.Generator, garment: Garment, kind: str | None = None, 
         raise ValueError(f"kind: expected one of {', '.join(FABRIC_KINDS)}, got {kind!r}")
     if not isinstance(resolution, (int, np.integer)) or not 8 <= resolution <= 8192:
         raise ValueError(f"resolution: expected an integer number of texels from 8 to 8192, got {resolution!r}")
-    _, side = _atlas_layout(garment, 2.0)   # the atlas side in cm, as garment.atlas_uv() uses
+    _, side = atlas_layout(garment, 2.0)   # the atlas side in cm, as garment.atlas_uv() uses
     description, kernel = _MAKERS[kind](rng)
     albedo, height = _bake(kernel, float(side), int(resolution))
     description = {"kind": kind, **description, "texel_cm": round(float(side) / resolution, 4)}

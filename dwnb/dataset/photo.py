@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from dwnb.core.camera import Camera
+from dwnb.image import linear_to_srgb, srgb_to_linear
 from dwnb.dataset._procedural import smoothstep
 from dwnb.dataset.backgrounds import BACKGROUND_KINDS, background
 
@@ -37,18 +38,6 @@ if TYPE_CHECKING:
 
 __all__ = ["ambient_occlusion", "bump_shade", "background", "BACKGROUND_KINDS", "finish", "save_jpeg",
            "srgb_to_linear", "linear_to_srgb"]
-
-
-def srgb_to_linear(c: np.ndarray) -> np.ndarray:
-    """sRGB values in [0, 1] to linear light (the IEC 61966-2-1 curve)."""
-    c = np.clip(c, 0, 1)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
-
-
-def linear_to_srgb(c: np.ndarray) -> np.ndarray:
-    """Linear light in [0, 1] to sRGB values in [0, 1]."""
-    c = np.clip(c, 0, 1)
-    return np.where(c <= 0.0031308, c * 12.92, 1.055 * c ** (1 / 2.4) - 0.055)
 
 
 # --------------------------------------------------------------------------- ambient occlusion

@@ -19,7 +19,7 @@ from dwnb.pattern import Pattern, PatternError
 from dwnb.mesh.sampling import edge_fractions
 from dwnb.units import CM
 
-__all__ = ["Garment", "MeshQuality", "mesh_pattern", "triangle_angles"]
+__all__ = ["Garment", "MeshQuality", "atlas_layout", "mesh_pattern", "triangle_angles"]
 
 
 
@@ -109,7 +109,7 @@ class Garment:
     def atlas_uv(self, gap: float = 2.0) -> np.ndarray:
         """#V by 2 texture coordinates in [0, 1]: panels laid out true to scale, side by
         side in rows (``gap`` cm apart), one common scale so texel density is uniform."""
-        offsets, size = _atlas_layout(self, gap)
+        offsets, size = atlas_layout(self, gap)
         out = self.uv.copy()
         for k, off in enumerate(offsets):
             sel = self.vertex_panel == k
@@ -247,8 +247,9 @@ def _sharp_corners(garment: Garment, angle: float) -> np.ndarray:
     return np.array(sorted(set(out)), dtype=np.int64)
 
 
-def _atlas_layout(garment: Garment, gap: float) -> tuple[list[np.ndarray], float]:
-    """Shelf packing of panel bounding boxes into a square-ish atlas (cm)."""
+def atlas_layout(garment: Garment, gap: float = 2.0) -> tuple[list[np.ndarray], float]:
+    """Shelf packing of the panels' bounding boxes into a square atlas: per panel the
+    (2,) cm offset from its own frame to the atlas, and the atlas side in cm."""
     boxes = []
     for k in range(len(garment.panel_names)):
         p = garment.uv[garment.vertex_panel == k]

@@ -350,7 +350,7 @@ class RetrievalPredictor:
             terms["skeleton"] = np.mean(sk_terms, axis=0)
         if not terms:
             raise ValueError("query: give a canonical image or a photo (with its garment mask)")
-        total = sum(w[k] * v for k, v in terms.items())
+        total = np.sum([w[k] * v for k, v in terms.items()], axis=0)
         return total, terms
 
     def __call__(self, query: PredictInput, body: Body | None = None) -> PatternPrediction:

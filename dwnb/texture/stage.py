@@ -1,0 +1,79 @@
+"""The texture stage: the photo's fabric on a draped garment's pattern.
+
+``PhotoTexturer()(image, camera, drape, index, mask)`` makes garment ``index`` of
+``drape`` a :class:`dwnb.stages.GarmentTexture`: its atlas (``make_atlas``), the
+photo baked into it (``bake``: visible, in the mask, de-shaded), the rest filled
+(``fill``: matching panel, print, plain fabric, seams), a gutter of a few texels
+around each panel so that bilinear sampling at an outline does not blend in the
+empty atlas, and one PanelImage per panel for the printed pattern.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from dwnb.core.camera import Camera
+from dwnb.stages import DrapeResult, GarmentTexture
+from dwnb.texture.atlas import dilate, make_atlas
+from dwnb.texture.bake import bake
+from dwnb.texture.fill import fill
+from dwnb.texture.shading import SHADING_MODES
+
+__all__ = ["PhotoTexturer", "DEFAULT_TEXELS_PER_CM"]
+
+DEFAULT_TEXELS_PER_CM = 10.0
+_GUTTER = 4
+
+
+@dataclass(frozen=True)
+class PhotoTexturer:
+    """The offline texture stage (docs/texture.md).
+
+    texels_per_cm  the atlas' resolution (10: 1 mm texels)
+    shading        how the photo's shading is removed: "fit", "renderer" or "none"
+    seed           for the plain-fabric grain's patch choice
+    """
+
+    texels_per_cm: float = DEFAULT_TEXELS_PER_CM
+    shading: str = "fit"
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.shading not in SHADING_MODES:
+            raise ValueError(f"shading: expected one of {', '.join(SHADING_MODES)}, got {self.shading!r}")
+        tpc = self.texels_per_cm
+        if isinstance(tpc, bool) or not isinstance(tpc, (int, float)) or not 0 < tpc <= 40:
+            raise ValueError(f"texels_per_cm: expected a number in (0, 40], got {tpc!r}")
+
+    def __call__(self, image: np.ndarray, camera: Camera, drape: DrapeResult, index: int, mask: np.ndarray,
+                 occluders: Sequence[tuple[np.ndarray, np.ndarray]] = ()) -> GarmentTexture:
+        t0 = time.perf_counter()
+        if not 0 <= index < len(drape.garments):
+            raise ValueError(f"index: the drape has {len(drape.garments)} garment(s), got {index}")
+        garment = drape.garments[index]
+        atlas = make_atlas(garment, self.texels_per_cm)
+        t1 = time.perf_counter()
+        others = [(drape.body.vertices, drape.body.faces)]
+        for j, g in enumerate(drape.garments):
+            if j != index:
+                others.append((drape.garment_vertices(j), g.faces))
+        others += list(occluders)
+        seen = bake(atlas, image, camera, drape.garment_vertices(index), mask, others, self.shading)
+        t2 = time.perf_counter()
+        filled = fill(atlas, seen.colour, seen.seen, self.seed)
+        t3 = time.perf_counter()
+        rgb = np.round(dilate(filled.image, atlas.inside, _GUTTER) * 255).astype(np.uint8)
+        panels = atlas.panel_images(rgb)
+        panel_seen = {}
+        for k, name in enumerate(garment.panel_names):
+            if name in panels:
+                rs, cs = atlas.panel_window(k)
+                panel_seen[name] = seen.seen[rs, cs] & (atlas.panel[rs, cs] == k)
+        stats = {**seen.stats, **filled.stats, "atlas_texels": atlas.size,
+                 "seconds": {"atlas": round(t1 - t0, 3), "bake": round(t2 - t1, 3), "fill": round(t3 - t2, 3),
+                             "total": round(time.perf_counter() - t0, 3)}}
+        return GarmentTexture(rgb, seen.seen, atlas.texels_per_cm, f"photo bake ({self.shading} shading)",
+                              atlas.side_cm, atlas.inside, panels, panel_seen, filled.methods, stats)
