@@ -14,6 +14,8 @@ dataclasses are in dwnb.stages):
     drape         Pattern, Body -> DrapeResult               (per garment; the CIPC-style solver, T-pose
                                                               to the fitted pose; where the prediction
                                                               does not drape, its alternatives in turn)
+    texture       photo, camera, DrapeResult -> GarmentTexture (per draped garment: the photo baked into
+                                                              the pattern's UV, the unseen parts filled)
 
 ``Pipeline.default()`` assembles the offline defaults; any stage can be replaced
 (``Pipeline(canonicaliser=GeminiCanonicaliser(), ...)``). ``run`` keeps every
@@ -45,11 +47,12 @@ from dwnb.pattern.exports import export_pattern
 from dwnb.segment import default_segmenter
 from dwnb.stages import (BodyFit, CanonicalImage, Canonicaliser, DrapeResult, Draper, Fitter, GarmentResult,
                          PatternPrediction, PoseEstimate, PoseEstimator, PredictInput, Predictor, Progress,
-                         Segmentation, Segmenter)
+                         Segmentation, Segmenter, Texturer)
+from dwnb.texture import PhotoTexturer
 
 __all__ = ["Cancelled", "Pipeline", "PipelineError", "PipelineResult", "STAGES"]
 
-STAGES = ("load", "pose", "canonicalise", "segment", "fit", "predict", "drape")
+STAGES = ("load", "pose", "canonicalise", "segment", "fit", "predict", "drape", "texture")
 T = TypeVar("T")
 
 
@@ -115,7 +118,8 @@ class PipelineResult:
             "garments": [{"layer": g.layer, "mask_pixels": int(g.mask.sum()), "prediction": _prediction_report(
                 g.prediction), "draped": g.drape is not None,
                 "draped_with_the_others": g.drape is not None and len(g.drape.garments) > 1,
-                "segment_class": self.segmentation.garments[k][0] if k < len(self.segmentation.garments) else None}
+                "segment_class": self.segmentation.garments[k][0] if k < len(self.segmentation.garments) else None,
+                "texture": _texture_report(g.texture)}
                 for k, g in enumerate(self.garments)],
             "pose": {"detector": self.pose.detector, "parts_in_frame": self.pose.parts_in_frame()},
             "body": {"model": self.body.model, "height_m": round(float(self.body.height), 4),
@@ -164,9 +168,42 @@ class PipelineResult:
             if d is not None and d is not drapes[0]:
                 _save_drape(d, out, f"garment_{k}")
                 files[f"garment_{k}.glb"] = f"garment {k} draped alone (metres, y up)"
+        files.update(self._save_textures(out))
         (out / "report.json").write_text(json.dumps(self.report(), indent=2) + "\n")
         files["report.json"] = "per-stage times, the prediction and the drape report"
         return files
+
+
+    def _save_textures(self, out: Path) -> dict[str, str]:
+        """The textured outputs: ``garment_textured.glb`` (every textured garment draped and
+        its flat pattern beside it), per garment a ``texture/`` folder (``texture_<k>/``) of
+        atlas and panel PNGs, and the printable ``pattern_textured.pdf``/``.svg``."""
+        from dwnb.texture.export import save_panel_images, save_printable, save_textured_glb
+
+        textured = [(k, g) for k, g in enumerate(self.garments) if g.texture is not None and g.drape is not None]
+        if not textured:
+            return {}
+        files: dict[str, str] = {}
+        items = []
+        for k, g in textured:
+            assert g.drape is not None and g.texture is not None
+            items.append((g.drape.garments[g.drape_index], g.drape.garment_vertices(g.drape_index), g.texture))
+            folder = "texture" if k == 0 else f"texture_{k}"
+            for name, what in save_panel_images(out / folder, g.texture).items():
+                files[f"{folder}/{name}"] = what
+            stem = "pattern_textured" if k == 0 else f"garment_{k}_pattern_textured"
+            files.update(save_printable(g.pattern, g.texture, out, stem))
+        save_textured_glb(out / "garment_textured.glb", items, flat=True)
+        files["garment_textured.glb"] = ("the draped garment(s) with the photo's fabric (glTF base colour), and "
+                                         "the flat pattern(s) textured beside them (metres, y up)")
+        return files
+
+
+def _texture_report(t: Any) -> dict | None:
+    if t is None:
+        return None
+    return {"method": t.method, "texels_per_cm": round(float(t.texels_per_cm), 3), "seen_share": round(t.seen_share, 4),
+            "fills": dict(t.fills), "stats": _jsonable(t.stats)}
 
 
 def _prediction_report(p: PatternPrediction) -> dict:
@@ -223,13 +260,16 @@ class Pipeline:
     fitter         Fitter: PoseEstimate -> BodyFit (default dwnb.body.fit.fit_body)
     draper         Draper: (Pattern, Body, progress) -> DrapeResult (default PoseDraper(drape_config))
     drape_config   DrapeConfig of the default draper; drape=False skips draping
+    texturer       Texturer: (photo, camera, DrapeResult, index, mask) -> GarmentTexture (default
+                   dwnb.texture.PhotoTexturer()); texture=False skips texturing
     max_side       photos larger than this (pixels) are downscaled first
     """
 
     def __init__(self, canonicaliser: Canonicaliser | None = None, segmenter: Segmenter | None = None,
                  predictor: Predictor | None = None, pose_estimator: PoseEstimator | None = None,
                  fitter: Fitter | None = None, draper: Draper | None = None, drape_config: DrapeConfig | None = None,
-                 drape: bool = True, max_side: int = 1024, canonical_size: int = 384):
+                 drape: bool = True, max_side: int = 1024, canonical_size: int = 384,
+                 texturer: Texturer | None = None, texture: bool = True):
         self.canonicaliser: Canonicaliser = canonicaliser or OfflineCanonicaliser(size=canonical_size)
         self.segmenter: Segmenter = segmenter or default_segmenter()
         self._predictor = predictor
@@ -240,6 +280,8 @@ class Pipeline:
         self.draper: Draper = draper or PoseDraper(
             drape_config or DrapeConfig(max_edge=6.0, max_settle_steps=15, allow_partial_pose=True))
         self.drape = bool(drape)
+        self.texturer: Texturer = texturer or PhotoTexturer()
+        self.texture = bool(texture)
         self.max_side = int(max_side)
 
     @classmethod
@@ -286,6 +328,8 @@ class Pipeline:
             for mask, cmask in zip(masks, canonical_masks)]
         garments = run.drape_garments(self.draper if self.drape else None, list(masks), list(canonical_masks),
                                       predictions, fit.body)
+        if self.texture:
+            garments = run.texture_garments(self.texturer, photo, fit.camera, garments)
         return PipelineResult(photo, pose, canonical, seg, fit, tuple(garments), run.seconds, run.errors)
 
     def _segment(self, photo: np.ndarray, pose: PoseEstimate, canonical: CanonicalImage):
@@ -329,6 +373,30 @@ class _Run:
             raise PipelineError(name, str(exc)) from exc
         finally:
             self.seconds[name] = self.seconds.get(name, 0.0) + time.perf_counter() - t0
+
+    def texture_garments(self, texturer: Texturer, photo: np.ndarray, camera, garments: list[GarmentResult]
+                         ) -> list[GarmentResult]:
+        """Each draped garment textured from the photo (the others, where draped apart,
+        as occluders); a failure is kept in ``errors["texture"]`` and the garment stays
+        untextured."""
+        out = []
+        for k, g in enumerate(garments):
+            if g.drape is None:
+                out.append(g)
+                continue
+            occluders = [(o.drape.garment_vertices(o.drape_index), o.drape.garments[o.drape_index].faces)
+                         for j, o in enumerate(garments) if j != k and o.drape is not None and o.drape is not g.drape]
+            try:
+                tex = self.stage("texture", texturer, photo, camera, g.drape, g.drape_index, g.mask, occluders)
+            except Cancelled:
+                raise
+            except PipelineError as exc:
+                previous = self.errors.get("texture")
+                self.errors["texture"] = (previous + "; " if previous else "") + f"garment {k}: {exc}"
+                out.append(g)
+                continue
+            out.append(dataclasses.replace(g, texture=tex))
+        return out
 
     def drape(self, draper: Draper, pattern: Pattern, body) -> DrapeResult | None:
         """The drape stage: a failure is kept in ``errors`` (the pattern stands), a

@@ -42,18 +42,23 @@ def test_run_keeps_every_stage(result):
     else:
         assert "baseline" in result.prediction.info["note"]
     result.pattern.validate()
-    assert set(result.seconds) == {"load", "pose", "canonicalise", "segment", "fit", "predict", "drape"}
+    assert set(result.seconds) == {"load", "pose", "canonicalise", "segment", "fit", "predict", "drape", "texture"}
     assert all(v >= 0 for v in result.seconds.values())
     assert "drape" not in result.errors, result.errors.get("drape")
     r = result.drape.report
     assert r.intersecting_pairs == 0 and r.on_body
+    # the texture stage painted the draped garment from the photo
+    assert "texture" not in result.errors, result.errors.get("texture")
+    tex = result.garments[0].texture
+    assert tex is not None and tex.image.shape[:2] == tex.coverage.shape
+    assert 0 < tex.seen_share < 1 and set(tex.panels) == set(result.drape.garments[0].panel_names)
 
 
 def test_progress_reports_stages_in_order(result):
     stages = [s for s in _SEEN if not s.startswith("drape:")]
     # the drape stage is reported once per candidate it tries (the drape fallback)
     once = [s for k, s in enumerate(stages) if k == 0 or s != stages[k - 1]]
-    assert once == ["load", "pose", "canonicalise", "segment", "fit", "predict", "drape"]
+    assert once == ["load", "pose", "canonicalise", "segment", "fit", "predict", "drape", "texture"]
     assert any(s.startswith("drape:") for s in _SEEN)
 
 
@@ -72,6 +77,17 @@ def test_save_writes_every_output(result, tmp_path):
 
     glb = trimesh.load(tmp_path / "garment.glb", force="mesh")
     assert len(glb.vertices) > 0 and glb.visual.uv is not None
+    # the textured outputs: GLB with the draped garment and its flat pattern, panel PNGs, printable pattern
+    for name in ("garment_textured.glb", "texture/texture.png", "texture/texture_seen.png", "pattern_textured.pdf",
+                 "pattern_textured.svg"):
+        assert (tmp_path / name).is_file() and name in files, name
+    scene = trimesh.load(tmp_path / "garment_textured.glb")
+    assert {"garment_0", "pattern_0"} <= set(scene.geometry)
+    image = scene.geometry["garment_0"].visual.material.baseColorTexture
+    assert image.size == result.garments[0].texture.image.shape[:2][::-1]
+    assert report["garments"][0]["texture"]["seen_share"] > 0
+    for panel in result.drape.garments[0].panel_names:
+        assert (tmp_path / "texture" / f"panel_{panel}.png").is_file()
 
 
 def test_any_stage_can_be_replaced():

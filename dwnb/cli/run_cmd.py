@@ -18,6 +18,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
                         "variables (docs/pipeline.md)")
     p.add_argument("--max-edge", type=float, default=6.0, metavar="CM", help="drape mesh resolution (default 6 cm)")
     p.add_argument("--no-drape", action="store_true", help="stop after the pattern (no cloth simulation)")
+    p.add_argument("--no-texture", action="store_true", help="do not bake the photo's fabric into the pattern")
+    p.add_argument("--texels-per-cm", type=float, default=10.0, metavar="N",
+                   help="the texture's resolution on the pattern (default 10: 1 mm texels)")
     p.add_argument("--predictor", choices=("transformer", "retrieval"), default=None,
                    help="the fusion transformer (default, where its model is installed) or the retrieval baseline")
     p.add_argument("--model", type=Path, default=None, metavar="DIR",
@@ -55,11 +58,14 @@ def _predictor(args: argparse.Namespace):
 def run(args: argparse.Namespace) -> int:
     from dwnb.drape import DrapeConfig
     from dwnb.pipeline import Pipeline
+    from dwnb.texture import PhotoTexturer
 
     if not args.image.is_file():
         raise ValueError(f"{args.image}: no such file")
     pipe = Pipeline(canonicaliser=_canonicaliser(args.canonicaliser), predictor=_predictor(args),
-                    drape_config=DrapeConfig(max_edge=args.max_edge, max_settle_steps=15, allow_partial_pose=True), drape=not args.no_drape)
+                    drape_config=DrapeConfig(max_edge=args.max_edge, max_settle_steps=15, allow_partial_pose=True),
+                    drape=not args.no_drape, texture=not args.no_texture,
+                    texturer=PhotoTexturer(texels_per_cm=args.texels_per_cm))
     start = time.perf_counter()
     tty = sys.stderr.isatty()
 
@@ -81,6 +87,11 @@ def run(args: argparse.Namespace) -> int:
         r = result.drape.report
         print(f"drape: {r.vertices} vertices, {r.frames} steps, intersecting pairs {r.intersecting_pairs}, "
               f"min distance {r.min_distance * 1000:.2f} mm, on body {r.on_body}")
+    for k, g in enumerate(result.garments):
+        if g.texture is not None:
+            t = g.texture
+            print(f"texture {k}: {100 * t.seen_share:.0f}% of the pattern seen in the photo, the rest filled "
+                  f"({', '.join(sorted(set(t.fills.values())))}); {t.stats['seconds']['total']:.1f} s")
     for stage, msg in result.errors.items():
         print(f"warning: {stage} failed: {msg}", file=sys.stderr)
     print(f"wrote {args.out}/: " + ", ".join(files))

@@ -284,10 +284,14 @@ def _snap_inside(atlas: Atlas, rc: np.ndarray, panel: np.ndarray) -> np.ndarray:
     return out
 
 
-def seam_difference(atlas: Atlas, image: np.ndarray) -> np.ndarray:
-    """(S,) the colour difference (RGB distance in [0, 1] units) across each stitched pair."""
+def seam_difference(atlas: Atlas, image: np.ndarray, seen: np.ndarray | None = None) -> np.ndarray:
+    """(S,) the colour difference (RGB distance in [0, 1] units) across each stitched pair;
+    with ``seen``, only the pairs with at least one end filled (the ones the fill decides)."""
     a, b = _seam_samples(atlas)
-    return np.linalg.norm(image[a[:, 0], a[:, 1]] - image[b[:, 0], b[:, 1]], axis=1)
+    d = np.linalg.norm(image[a[:, 0], a[:, 1]] - image[b[:, 0], b[:, 1]], axis=1)
+    if seen is not None:
+        d = d[~(seen[a[:, 0], a[:, 1]] & seen[b[:, 0], b[:, 1]])]
+    return d
 
 
 def _match_seams(atlas: Atlas, img: np.ndarray, seen: np.ndarray) -> int:
@@ -370,9 +374,9 @@ def fill(atlas: Atlas, colour: np.ndarray, seen: np.ndarray, seed: int = 0) -> F
         else:
             _grain_fill(img, known, source, target, atlas.texels_per_cm, rng)
             methods[name] = "plain" if methods[name] == "seen" else methods[name] + " and plain"
-    before = seam_difference(atlas, img)
+    before = seam_difference(atlas, img, seen)
     stats["seam_pairs_pulled"] = _match_seams(atlas, img, seen)
-    after = seam_difference(atlas, img)
+    after = seam_difference(atlas, img, seen)
     stats["seam_difference_before"] = round(float(before.mean()), 4) if len(before) else 0.0
     stats["seam_difference_after"] = round(float(after.mean()), 4) if len(after) else 0.0
     stats["motif_explained"] = round(float(np.mean(explained)), 3) if explained else None
