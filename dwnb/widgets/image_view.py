@@ -7,7 +7,7 @@ import ipywidgets as widgets
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["ImageView", "image_to_png"]
+__all__ = ["ImageView", "image_to_png", "downscale"]
 
 
 def image_to_png(image: ArrayLike) -> bytes:
@@ -35,6 +35,19 @@ def image_to_png(image: ArrayLike) -> bytes:
     buffer = io.BytesIO()
     Image.fromarray(np.ascontiguousarray(a)).save(buffer, format="png")
     return buffer.getvalue()
+
+
+def downscale(image: np.ndarray, max_side: int) -> np.ndarray:
+    """``image`` (H, W) or (H, W, C) uint8 shrunk (PIL, Lanczos) so that neither side
+    exceeds ``max_side``, the aspect kept; the image itself when it already fits."""
+    from PIL import Image
+
+    h, w = image.shape[:2]
+    if max(h, w) <= max_side:
+        return image
+    scale = max_side / max(h, w)
+    size = (max(1, round(w * scale)), max(1, round(h * scale)))
+    return np.asarray(Image.fromarray(np.ascontiguousarray(image)).resize(size, Image.Resampling.LANCZOS))
 
 
 class ImageView(widgets.VBox):

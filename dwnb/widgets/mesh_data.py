@@ -32,6 +32,28 @@ def _colours(colours, colour: str, n: int, name: str) -> np.ndarray:
     return c
 
 
+def _uv(uv, n: int) -> np.ndarray:
+    """Texture coordinates (n, 2) float, finite."""
+    a = np.asarray(uv)
+    if a.shape != (n, 2) or not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
+        raise ValueError(f"uv: expected an ({n}, 2) float array of texture coordinates, one per vertex, "
+                         f"got shape {a.shape} of dtype {a.dtype}")
+    a = np.ascontiguousarray(a, dtype=float)
+    if not np.all(np.isfinite(a)):
+        raise ValueError("uv: expected finite texture coordinates, got NaN or infinity")
+    return a
+
+
+def _texture(texture) -> np.ndarray:
+    """An (h, w, 3) or (h, w, 4) uint8 image, not empty."""
+    t = np.asarray(texture)
+    if t.ndim != 3 or t.shape[2] not in (3, 4) or t.shape[0] == 0 or t.shape[1] == 0:
+        raise ValueError(f"texture: expected an (h, w, 3) RGB or (h, w, 4) RGBA image, got shape {t.shape}")
+    if t.dtype != np.uint8:
+        raise ValueError(f"texture: expected uint8 texels, got dtype {t.dtype}")
+    return np.ascontiguousarray(t)
+
+
 @dataclass(frozen=True, eq=False)
 class MeshData:
     """One triangle mesh to draw.
@@ -41,6 +63,9 @@ class MeshData:
     colours   #V by 3 RGB in [0, 1], or None to paint the whole mesh ``colour``
     colour    '#rrggbb', used when ``colours`` is None
     name      shown nowhere yet; kept for the object's name in the scene
+    uv        #V by 2 texture coordinates (float; (0, 0) the texture's bottom-left), or None
+    texture   (H, W, 3) RGB or (H, W, 4) RGBA uint8 sRGB image, row 0 at the top (v = 1,
+              as glTF images), drawn through ``uv``; None: the mesh is drawn in its colours
     """
 
     vertices: np.ndarray
@@ -48,6 +73,8 @@ class MeshData:
     colours: np.ndarray | None = None
     colour: str = "#c7c7c7"
     name: str = ""
+    uv: np.ndarray | None = None
+    texture: np.ndarray | None = None
 
     def __post_init__(self):
         v = _array(self.vertices, "vertices", "(n, 3) float array of positions in metres", float, 3)
@@ -63,6 +90,17 @@ class MeshData:
         object.__setattr__(self, "vertices", v)
         object.__setattr__(self, "faces", f)
         object.__setattr__(self, "colours", _colours(self.colours, self.colour, len(v), "colours"))
+        if self.uv is not None:
+            object.__setattr__(self, "uv", _uv(self.uv, len(v)))
+        if self.texture is not None:
+            if self.uv is None:
+                raise ValueError("texture: given without uv; a textured mesh needs (#V, 2) texture coordinates")
+            object.__setattr__(self, "texture", _texture(self.texture))
+
+    @property
+    def textured(self) -> bool:
+        """Whether the mesh has a texture to draw."""
+        return self.texture is not None
 
 
 @dataclass(frozen=True, eq=False)

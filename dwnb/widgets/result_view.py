@@ -4,11 +4,14 @@
 the photo, the canonical image, the masks, the pose, the pattern (SVG with panel
 names and matching stitch colours), the 3D body and garment, and an editor that
 re-meshes and drapes the pattern again. ``show(body)`` and ``show(drape_result)``
-are the 3D views on their own.
+are the 3D views on their own. Where the run has a texture stage, the 3D garments
+wear their GarmentTexture (a "texture" checkbox turns it off) and each pattern page
+shows its atlas.
 """
 from __future__ import annotations
 
 import html
+from collections.abc import Sequence
 from typing import Any
 
 import ipywidgets as widgets
@@ -17,7 +20,7 @@ import numpy as np
 from dwnb.body import Body
 from dwnb.drape import DrapeResult
 from dwnb.pipeline import PipelineResult
-from dwnb.stages import Segmentation
+from dwnb.stages import GarmentTexture, Segmentation
 from dwnb.widgets.colours import panel_colour, hex_to_rgb
 from dwnb.widgets.image_view import ImageView
 from dwnb.widgets.mesh_data import MeshData
@@ -26,8 +29,9 @@ from dwnb.widgets.pattern_view import PatternView
 from dwnb.widgets.progress import ProgressBar
 from dwnb.widgets.show import show
 from dwnb.widgets.stage_view import StageView
+from dwnb.widgets.texture_view import TextureView
 
-__all__ = ["BodyView", "DrapeView", "PipelineView", "body_mesh", "drape_meshes", "mask_overlay"]
+__all__ = ["BodyView", "DrapeView", "PipelineView", "body_mesh", "drape_meshes", "drape_textures", "mask_overlay"]
 
 _SKIN = "#e3c2a8"
 
@@ -37,12 +41,34 @@ def body_mesh(body: Body) -> MeshData:
     return MeshData(V, F, colour=_SKIN, name="body")
 
 
-def drape_meshes(result: DrapeResult) -> list[MeshData]:
-    """One MeshData per garment, each vertex tinted by its panel's colour (as in the SVG)."""
+def drape_meshes(result: DrapeResult, textures: Sequence[GarmentTexture | None] | None = None) -> list[MeshData]:
+    """One MeshData per garment, each vertex tinted by its panel's colour (as in the SVG).
+
+    textures  one per garment of ``result`` (None where a garment has none), or None: a
+              garment with a texture also gets its atlas and ``Garment.atlas_uv()``
+    """
+    if textures is not None and len(textures) != len(result.garments):
+        raise ValueError(f"textures: expected one per garment of the drape ({len(result.garments)}), "
+                         f"got {len(textures)}")
     out = []
     for i, g in enumerate(result.garments):
         colours = np.array([hex_to_rgb(panel_colour(k)) for k in range(len(g.panel_names))])[g.vertex_panel]
-        out.append(MeshData(result.garment_vertices(i), g.faces, colours=colours, name=g.pattern.name))
+        texture = textures[i] if textures is not None else None
+        if texture is not None and not isinstance(texture, GarmentTexture):
+            raise TypeError(f"textures[{i}]: expected a GarmentTexture or None, got {type(texture).__name__}")
+        uv, image = (g.atlas_uv(), texture.image) if texture is not None else (None, None)
+        out.append(MeshData(result.garment_vertices(i), g.faces, colours=colours, name=g.pattern.name, uv=uv,
+                            texture=image))
+    return out
+
+
+def drape_textures(result: PipelineResult, drape: DrapeResult) -> list[GarmentTexture | None]:
+    """The texture of each garment of ``drape`` (in its order) that ``result`` has; None
+    for a garment without one."""
+    out: list[GarmentTexture | None] = [None] * len(drape.garments)
+    for g in result.garments:
+        if g.drape is drape and g.texture is not None:
+            out[g.drape_index] = g.texture
     return out
 
 
@@ -68,12 +94,14 @@ class BodyView(MeshView):
 
 
 class DrapeView(widgets.VBox):
-    """A drape: the body and the garments in 3D, and the drape's report."""
+    """A drape: the body and the garments in 3D, and the drape's report; ``textures``
+    as ``drape_meshes`` takes them."""
 
-    def __init__(self, result: DrapeResult, body: bool = True, **options: Any):
+    def __init__(self, result: DrapeResult, body: bool = True,
+                 textures: Sequence[GarmentTexture | None] | None = None, **options: Any):
         if not isinstance(result, DrapeResult):
             raise TypeError(f"result: expected a DrapeResult, got {type(result).__name__}")
-        garments = drape_meshes(result)
+        garments = drape_meshes(result, textures)
         meshes = garments + ([body_mesh(result.body)] if body else [])
         self.view = MeshView(meshes, focus=[m.name for m in garments], **options)
         self.report = widgets.HTML(report_html(result.report.to_dict()))
@@ -141,8 +169,10 @@ class PipelineView(StageView):
         # one pattern view per garment (outermost first); several garments in tabs
         self.pattern_views = [PatternView(g.prediction.pattern) for g in result.garments]
         self.pattern_view = self.pattern_views[0]
-        pattern_pages = [widgets.VBox([widgets.HTML(_prediction_note(g.prediction)), v])
-                         for g, v in zip(result.garments, self.pattern_views)]
+        self.texture_views = [TextureView(g.texture) if g.texture is not None else None for g in result.garments]
+        pattern_pages = [widgets.VBox([widgets.HTML(_prediction_note(g.prediction)), v]
+                                      + ([t] if t is not None else []))
+                         for g, v, t in zip(result.garments, self.pattern_views, self.texture_views)]
         if len(pattern_pages) == 1:
             pattern_page: widgets.Widget = pattern_pages[0]
         else:
@@ -153,12 +183,14 @@ class PipelineView(StageView):
                  ("Pattern", pattern_page)]
         drapes = [g.drape for g in result.garments]
         if result.drape is not None:
-            views: list[widgets.Widget] = [DrapeView(result.drape, width=width)]
+            views: list[widgets.Widget] = [DrapeView(result.drape, width=width,
+                                                     textures=drape_textures(result, result.drape))]
             if len(result.drape.garments) > 1:
                 views.insert(0, widgets.HTML(f"<b>the outfit</b>: {len(result.drape.garments)} garments draped "
                                              "together, the innermost first"))
             # garments draped one by one (the outfit did not drape together): a view each
-            views += [DrapeView(d, width=width) for d in drapes[1:] if d is not None and d is not result.drape]
+            views += [DrapeView(d, width=width, textures=drape_textures(result, d))
+                      for d in drapes[1:] if d is not None and d is not result.drape]
             self.view3d = views[0] if len(views) == 1 else widgets.VBox(views)
         else:
             self.view3d = widgets.VBox([BodyView(result.body, width=width), widgets.HTML(

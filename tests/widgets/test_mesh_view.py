@@ -120,3 +120,100 @@ def test_mesh_data_says_what_shape_it_expected(kwargs, message):
 def test_line_data_says_what_shape_it_expected():
     with pytest.raises(ValueError, match=r"segments: expected an \(n, 2, 3\) array.*got shape \(4, 3\)"):
         LineData(np.zeros((4, 3)))
+
+
+# --- textured meshes -------------------------------------------------------------------
+_SQUARE = dict(vertices=[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], faces=[[0, 1, 2], [0, 2, 3]],
+               uv=[[0, 0], [1, 0], [1, 1], [0, 1]])
+
+
+def _image(h, w, channels=3):
+    """An image whose every texel differs from its vertical mirror (a row ramp and a
+    column ramp), so a missing or doubled row flip shows."""
+    rows, cols = np.mgrid[0:h, 0:w]
+    out = np.stack([rows * 255 // max(h - 1, 1), cols * 255 // max(w - 1, 1), (rows + cols) % 256]
+                   + ([np.full((h, w), 200)] if channels == 4 else []), axis=-1)
+    return out.astype(np.uint8)
+
+
+def test_a_textured_mesh_gets_uv_and_a_data_texture_of_the_flipped_image():
+    import pythreejs as three
+
+    image = _image(8, 6)
+    view = MeshView([MeshData(**_SQUARE, texture=image, colour="#ff0000")])
+    mesh = view._content.children[0]
+    uv = mesh.geometry.attributes["uv"].array
+    assert uv.shape == (4, 2) and uv.dtype == np.float32
+    np.testing.assert_array_equal(uv, _SQUARE["uv"])
+    material = mesh.material
+    assert isinstance(material, three.MeshLambertMaterial) and material.side == "DoubleSide"
+    assert material.vertexColors == "NoColors" and material.color == "#ffffff"
+    texture = material.map
+    assert isinstance(texture, three.DataTexture)
+    assert texture.format == "RGBAFormat" and texture.type == "UnsignedByteType" and not texture.flipY
+    data = np.asarray(texture.data)
+    assert data.shape == (8, 6, 4) and data.dtype == np.uint8
+    np.testing.assert_array_equal(data[..., :3], image[::-1])  # a DataTexture's first row is v = 0
+    assert np.all(data[..., 3] == 255)
+    assert view.show_texture.value and view.show_texture.layout.display is None
+
+
+def test_the_texture_checkbox_swaps_the_textured_and_the_flat_material():
+    view = MeshView([MeshData(**_SQUARE, texture=_image(4, 4), colour="#ff0000"),
+                     MeshData(np.eye(3), [[0, 1, 2]], colour="#00ff00")])
+    textured, plain = view._content.children
+    assert textured.material.map is not None and plain.material.map is None
+    view.show_texture.value = False
+    assert textured.material.map is None and textured.material.vertexColors == "VertexColors"
+    np.testing.assert_allclose(textured.geometry.attributes["color"].array, [[1, 0, 0]] * 4)  # its flat colour
+    view.show_texture.value = True
+    assert textured.material.map is not None and textured.material.vertexColors == "NoColors"
+    # a redraw keeps the choice
+    view.show_texture.value = False
+    view.set_content([MeshData(**_SQUARE, texture=_image(4, 4))])
+    assert view._content.children[0].material.map is None
+    # off by request, and hidden without a textured mesh
+    off = MeshView([MeshData(**_SQUARE, texture=_image(4, 4))], texture=False)
+    assert off._content.children[0].material.map is None and off.show_texture.layout.display is None
+    assert MeshView([MeshData(**_SQUARE)]).show_texture.layout.display == "none"
+
+
+def test_a_large_texture_is_downscaled_with_lanczos_and_rgba_kept():
+    from PIL import Image
+
+    from dwnb.widgets.mesh_view import MAX_TEXTURE
+
+    image = _image(2 * MAX_TEXTURE, MAX_TEXTURE, channels=4)
+    data = np.asarray(MeshView([MeshData(**_SQUARE, texture=image)])._content.children[0].material.map.data)
+    assert data.shape == (MAX_TEXTURE, MAX_TEXTURE // 2, 4)
+    expected = np.asarray(Image.fromarray(image).resize((MAX_TEXTURE // 2, MAX_TEXTURE), Image.Resampling.LANCZOS))
+    np.testing.assert_array_equal(data, expected[::-1])
+    assert np.all(data[..., 3] == 200)  # the image's own alpha
+
+
+def test_replacing_a_textured_mesh_closes_its_texture_and_both_materials():
+    view = MeshView([MeshData(**_SQUARE, texture=_image(4, 4))])
+    textured_material = view._content.children[0].material
+    texture = textured_material.map
+    view.show_texture.value = False
+    flat_material = view._content.children[0].material
+    view.set_content([MeshData(**_SQUARE)])
+    assert texture.comm is None and textured_material.comm is None and flat_material.comm is None
+    assert view.show_texture.layout.display == "none"
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(uv=np.zeros((3, 2))), r"uv: expected an \(4, 2\) float array of texture coordinates, one per vertex, "
+                                r"got shape \(3, 2\)"),
+    (dict(uv=np.zeros((4, 3))), r"uv: expected an \(4, 2\).*got shape \(4, 3\)"),
+    (dict(uv=np.full((4, 2), np.inf)), "uv: expected finite texture coordinates"),
+    (dict(uv=None, texture=np.zeros((4, 4, 3), np.uint8)), "texture: given without uv"),
+    (dict(texture=np.zeros((4, 4), np.uint8)), r"texture: expected an \(h, w, 3\) RGB or \(h, w, 4\) RGBA image, "
+                                               r"got shape \(4, 4\)"),
+    (dict(texture=np.zeros((4, 4, 2), np.uint8)), r"texture: .*got shape \(4, 4, 2\)"),
+    (dict(texture=np.zeros((0, 4, 3), np.uint8)), r"texture: .*got shape \(0, 4, 3\)"),
+    (dict(texture=np.zeros((4, 4, 3))), "texture: expected uint8 texels, got dtype float64"),
+])
+def test_mesh_data_says_what_uv_and_texture_it_expected(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        MeshData(**{**_SQUARE, **kwargs})

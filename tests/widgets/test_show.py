@@ -24,5 +24,6 @@ def test_show_dispatches_on_the_type(skirt, skirt_garment):
 
 @pytest.mark.parametrize("bad", [42, "pattern.json", None, np.zeros((3, 3))])
 def test_show_of_an_unsupported_object_names_the_supported_types(bad):
-    with pytest.raises(TypeError, match=r"no view for \w+ objects; supported types: Body, DrapeResult, Garment, Pattern, PipelineResult"):
+    with pytest.raises(TypeError, match=r"no view for \w+ objects; supported types: Body, DrapeResult, Garment, "
+                                        r"GarmentTexture, Pattern, PipelineResult"):
         dwnb.show(bad)
