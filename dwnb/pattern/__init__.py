@@ -9,6 +9,7 @@ from dwnb.pattern.exports import export_pattern
 from dwnb.pattern.formats import pattern_to_dict
 from dwnb.pattern.layout import Layout, PlacedPanel, layout_pattern, seam_allowance_outline
 from dwnb.pattern.panel import Edge, Panel, euler_xyz_to_matrix
+from dwnb.pattern.panel_image import PanelImage
 from dwnb.pattern.pattern import Pattern, SeamReport, load_pattern, pattern_from_dict, save_pattern
 from dwnb.pattern.stitch import EdgeRef, Stitch
 
@@ -18,6 +19,6 @@ __all__ = [
     "pattern_to_dict", "save_pattern",
 ]
 __all__ += [
-    "Layout", "PlacedPanel", "export_pattern", "layout_pattern", "pattern_to_svg", "save_dxf", "save_pdf",
+    "Layout", "PanelImage", "PlacedPanel", "export_pattern", "layout_pattern", "pattern_to_svg", "save_dxf", "save_pdf",
     "save_png", "save_svg", "seam_allowance_outline",
 ]

@@ -12,10 +12,21 @@ Each panel is a ``<g id="panel name" class="panel">`` holding its outline (one
 path; Beziers as ``Q``/``C``, circle edges as ``A`` commands), the dashed seam
 allowance if asked, the stitched edges redrawn in their stitch's colour with a
 notch tick and the stitch letter at their midpoint, the edge ids and the name.
+
+A panel given a :class:`~dwnb.pattern.panel_image.PanelImage` in ``textures``
+has its fabric first, under everything else in its group: an ``<image>`` (the
+texels as a base64 PNG, ``preserveAspectRatio="none"``, its width and height
+in cm at 1:1) clipped by a ``<clipPath>`` of the outline, or of the seam
+allowance with the image's edge texels extended over it. Image rows run top
+down in both the PanelImage and SVG, so the texels go in unflipped; only the
+image's corner is flipped like every other point.
 """
 from __future__ import annotations
 
+import base64
+import io
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
@@ -27,10 +38,13 @@ from dwnb.pattern.layout import Layout, PlacedPanel, layout_pattern
 from dwnb.pattern.marks import (edge_anchors, ALLOWANCE_COLOUR, EDGE_ID_COLOUR, EDGE_ID_HEIGHT, LINE_WIDTH, NAME_HEIGHT,
                     NOTCH_LENGTH, OUTLINE_COLOUR, STITCH_LABEL_HEIGHT, STITCH_LABEL_INSET, STITCH_LINE_WIDTH,
                     fit_label, panel_centre, stitch_colour, stitch_label, stitches_by_edge)
+from dwnb.pattern.panel_image import PanelImage, check_textures
 from dwnb.pattern.pattern import Pattern
 from dwnb.pattern.stitch import EdgeRef
 
 __all__ = ["pattern_to_svg", "save_svg", "layout_to_svg"]
+
+_XLINK = ' xmlns:xlink="http://www.w3.org/1999/xlink"'
 
 
 def _num(v: float) -> str:
@@ -93,9 +107,35 @@ def _text(p, flip: _Flip, text: str, size: float, colour: str, cls: str, bounds:
             f'font-weight="{weight}" text-anchor="middle" dominant-baseline="central">{escape(text)}</text>')
 
 
-def _panel_group(placed: PlacedPanel, flip: _Flip, by_edge: dict, show_edge_ids: bool) -> list[str]:
+def _png_base64(rgba: np.ndarray) -> str:
+    from PIL import Image
+
+    out = io.BytesIO()
+    Image.fromarray(rgba, "RGBA").save(out, format="PNG")
+    return base64.b64encode(out.getvalue()).decode("ascii")
+
+
+def _fabric(placed: PlacedPanel, texture: PanelImage, flip: _Flip, clip_id: str) -> list[str]:
+    """The ``<clipPath>`` and the ``<image>`` of a panel's fabric, 1:1 under its outline."""
+    if placed.allowance is None:
+        clip = f'<path d="{outline_path(placed, flip)}"/>'
+        bounds = placed.bounds
+    else:
+        clip = f'<polygon points="{" ".join(flip.xy(p) for p in placed.allowance)}"/>'
+        bounds = np.stack([placed.allowance.min(0), placed.allowance.max(0)])
+    image = texture.extended_to(bounds - placed.offset)
+    (x0, _), (x1, y1) = image.bounds + placed.offset
+    x, y = flip.pair((x0, y1))  # SVG places an image by its top-left corner
+    w, h = image.size
+    return [f'<clipPath id="{clip_id}">{clip}</clipPath>',
+            f'<image class="fabric" x="{x}" y="{y}" width="{_num(w)}" height="{_num(h)}" preserveAspectRatio="none" '
+            f'clip-path="url(#{clip_id})" xlink:href="data:image/png;base64,{_png_base64(image.image)}"/>']
+
+
+def _panel_group(placed: PlacedPanel, flip: _Flip, by_edge: dict, show_edge_ids: bool,
+                 fabric: list[str] | None = None) -> list[str]:
     panel = placed.panel
-    lines = [f'<g id={quoteattr(placed.name)} class="panel">']
+    lines = [f'<g id={quoteattr(placed.name)} class="panel">'] + (fabric or [])
     if placed.allowance is not None:
         pts = " ".join(flip.xy(p) for p in placed.allowance)
         lines.append(f'<polygon class="seam-allowance" points="{pts}" fill="none" stroke="{ALLOWANCE_COLOUR}" '
@@ -126,8 +166,11 @@ def _panel_group(placed: PlacedPanel, flip: _Flip, by_edge: dict, show_edge_ids:
     return lines
 
 
-def layout_to_svg(layout: Layout, show_edge_ids: bool = True) -> str:
-    """The SVG document (str) drawing a laid-out pattern, 1 user unit = 1 cm."""
+def layout_to_svg(layout: Layout, show_edge_ids: bool = True, *,
+                  textures: Mapping[str, PanelImage] | None = None) -> str:
+    """The SVG document (str) drawing a laid-out pattern, 1 user unit = 1 cm;
+    ``textures`` (panel name -> PanelImage) puts those panels' fabric under their outlines."""
+    fabrics = check_textures(textures, layout.panels)
     pattern = layout.pattern
     w, h = layout.width, layout.height
     flip = _Flip(h)
@@ -138,28 +181,33 @@ def layout_to_svg(layout: Layout, show_edge_ids: bool = True) -> str:
             f"{allowance}. Coloured edges with the same letter are sewn together; grey numbers are edge ids.")
     lines = [
         '<?xml version="1.0" encoding="UTF-8"?>',
-        f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{_num(w)}cm" height="{_num(h)}cm" '
+        f'<svg xmlns="http://www.w3.org/2000/svg"{_XLINK if fabrics else ""} version="1.1" '
+        f'width="{_num(w)}cm" height="{_num(h)}cm" '
         f'viewBox="0 0 {_num(w)} {_num(h)}" font-family="Helvetica, Arial, sans-serif">',
         f"<title>{escape(pattern.name)}</title>",
         f"<desc>{escape(desc)}</desc>",
         f'<rect class="background" x="0" y="0" width="{_num(w)}" height="{_num(h)}" fill="#ffffff"/>',
     ]
-    for placed in layout.panels.values():
-        lines += _panel_group(placed, flip, by_edge, show_edge_ids)
+    for k, (name, placed) in enumerate(layout.panels.items()):
+        fabric = _fabric(placed, fabrics[name], flip, f"fabric-clip-{k}") if name in fabrics else None
+        lines += _panel_group(placed, flip, by_edge, show_edge_ids, fabric)
     lines.append("</svg>")
     return "\n".join(lines) + "\n"
 
 
-def pattern_to_svg(pattern: Pattern, seam_allowance: float | None = None, show_edge_ids: bool = True) -> str:
+def pattern_to_svg(pattern: Pattern, seam_allowance: float | None = None, show_edge_ids: bool = True, *,
+                   textures: Mapping[str, PanelImage] | None = None) -> str:
     """The SVG document (str) of ``pattern`` laid out flat, true to scale (cm);
-    ``seam_allowance`` (cm) adds a dashed cutting line outside each panel."""
-    return layout_to_svg(layout_pattern(pattern, seam_allowance=seam_allowance), show_edge_ids=show_edge_ids)
+    ``seam_allowance`` (cm) adds a dashed cutting line outside each panel,
+    ``textures`` (panel name -> PanelImage) each panel's fabric under its outline."""
+    return layout_to_svg(layout_pattern(pattern, seam_allowance=seam_allowance), show_edge_ids=show_edge_ids,
+                         textures=textures)
 
 
 def save_svg(pattern: Pattern, path: str | Path, *, seam_allowance: float | None = None,
-             show_edge_ids: bool = True) -> Path:
-    """Write :func:`pattern_to_svg` (``seam_allowance``, ``show_edge_ids``) to ``path``; return it."""
+             show_edge_ids: bool = True, textures: Mapping[str, PanelImage] | None = None) -> Path:
+    """Write :func:`pattern_to_svg` (``seam_allowance``, ``show_edge_ids``, ``textures``) to ``path``; return it."""
     path = output_path(path)
-    text = pattern_to_svg(pattern, seam_allowance=seam_allowance, show_edge_ids=show_edge_ids)
+    text = pattern_to_svg(pattern, seam_allowance=seam_allowance, show_edge_ids=show_edge_ids, textures=textures)
     path.write_text(text, encoding="utf-8")
     return path

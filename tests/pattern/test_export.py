@@ -1,6 +1,7 @@
-"""True-to-scale exports (SVG, PNG, DXF, PDF) and the layout they share, checked
-against the pattern's own geometry (Panel.sample_edge) with independent oracles:
-a small SVG path evaluator, ezdxf's reader, brute-force point-to-segment distances."""
+"""True-to-scale exports (SVG, PNG, DXF; the PDF has test_export_pdf.py) and the
+layout they share, checked against the pattern's own geometry (Panel.sample_edge)
+with independent oracles: a small SVG path evaluator, ezdxf's reader, brute-force
+point-to-segment distances."""
 from __future__ import annotations
 
 import glob
@@ -19,7 +20,6 @@ from dwnb.pattern import (CircleArc, CubicBezier, Edge, EdgeRef, Panel, Pattern,
                           export_pattern, layout_pattern, load_pattern, pattern_to_svg, save_dxf, save_pdf, save_png,
                           save_svg, seam_allowance_outline)
 from dwnb.pattern.export_dxf import DXF_INSUNITS, DXF_SCALE, dxf_layer_names
-from dwnb.pattern.export_pdf import PAPER_SIZES, PT_PER_CM, tile_grid
 from dwnb.pattern.flatten import flatten_bezier, panel_bounds
 from dwnb.pattern.layout import offset_polygon
 
@@ -444,39 +444,7 @@ def test_png_default_width_is_about_1500_px(tmp_path):
         assert 1495 <= im.size[0] <= 1501
 
 
-# --------------------------------------------------------------------------- PDF
-def pdf_objects(data: bytes) -> dict[int, bytes]:
-    """Objects by number, found through the xref table (checks its offsets)."""
-    start = int(re.search(rb"startxref\n(\d+)\n%%EOF", data).group(1))
-    assert data[start:start + 4] == b"xref"
-    lines = data[start:].split(b"\n")
-    count = int(lines[1].split()[1])
-    objs = {}
-    for k in range(1, count):
-        off = int(lines[2 + k].split()[0])
-        assert data[off:].startswith(f"{k} 0 obj".encode())
-        objs[k] = data[off:data.index(b"endobj", off)]
-    return objs
-
-
-@pytest.mark.parametrize("paper", ["A4", "Letter"])
-def test_pdf_tiles_at_one_to_one(paper, tmp_path):
-    pattern = pattern_of(str(ROOT / "dwnb/data/patterns/garmentcode/hoody_mean_specification.json"))
-    out = save_pdf(pattern, tmp_path / "p.pdf", seam_allowance=1.0, paper=paper)
-    data = out.read_bytes()
-    assert data.startswith(b"%PDF-1.4") and data.rstrip().endswith(b"%%EOF")
-    objs = pdf_objects(data)
-    pages = [o for o in objs.values() if b"/Type /Page " in o]
-    rows, cols = tile_grid(layout_pattern(pattern, seam_allowance=1.0), paper)
-    assert len(pages) == 1 + rows * cols and rows * cols > 1
-    w, h = (v * PT_PER_CM for v in PAPER_SIZES[paper])
-    assert all(f"/MediaBox [0 0 {w:.4f}".rstrip("0").rstrip(".").encode() in p for p in pages)
-    text = data.decode("latin-1")
-    assert f"{PT_PER_CM:.4f}".rstrip("0") + " 0 0 " in text  # pages drawn in cm
-    assert re.search(r"\d+(\.\d+)? \d+(\.\d+)? 5 5 re S", text)  # the 5 cm calibration square
-    assert "(5 cm)" in text and "(A1)" in text and f"row {rows} of {rows}" in text
-    for c in pattern.panels:
-        assert f"({c})" in text
+# The PDF's tiling and 1:1 scale: tests/pattern/test_export_pdf.py.
 
 
 # --------------------------------------------------------------------------- the dispatcher and bad input
