@@ -8,7 +8,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip --disable-pip-version-check
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
-APT_PACKAGES := build-essential cmake libcgal-dev libembree-dev libeigen3-dev libtbb-dev libgmp-dev libmpfr-dev libsuitesparse-dev libopenblas0-pthread
+APT_PACKAGES := build-essential cmake libcgal-dev libembree-dev libeigen3-dev libtbb-dev libgmp-dev libmpfr-dev libsuitesparse-dev libopenblas0-pthread poppler-utils
 DEMO_OUT := out/demo
 DEMO_PATTERN := dwnb/data/patterns/garmentcode/shirt_mean_specification.json
 DEMO_IMAGE := dwnb/data/demo/person.png

@@ -192,7 +192,10 @@ def _run_local(todo, root, worker, workers, retries, pool, progress):
     # forked while one of them holds a lock waits on it forever (seen in the test suite)
     import multiprocessing
 
-    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as ex:
+    # a fresh process per sample: a long run survives its own memory growth, and one begun
+    # before the code was edited never mixes modules imported before and after the edit
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                             max_tasks_per_child=1) as ex:
         def next_done(pending):
             fut = next(iter(wait(pending, return_when=FIRST_COMPLETED)[0]))
             return fut, _result(lambda f: f.result(), fut, pending[fut])

@@ -62,12 +62,21 @@ class Atlas:
         V = np.asarray(vertices, dtype=np.float64)
         return np.einsum("kj,kjd->kd", b, V[f])
 
-    def texel_normals(self, vertices: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
-        """(k, 3) unit normals (the panels' front side) of the faces under those texels."""
+    def texel_normals(self, vertices: np.ndarray, mask: np.ndarray | None = None,
+                      smooth: bool = False) -> np.ndarray:
+        """(k, 3) unit normals (the panels' front side) under those texels: the face's, or
+        with ``smooth`` the area-weighted vertex normals interpolated as the renderer does."""
         sel = self.inside if mask is None else mask
         V = np.asarray(vertices, dtype=np.float64)
         F = self.garment.faces
         n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+        if smooth:
+            vn = np.zeros_like(V)
+            for c in range(3):
+                np.add.at(vn, F[:, c], n)
+            vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-30)
+            out = np.einsum("kj,kjd->kd", self.barycentrics[sel], vn[F[self.face[sel]]])
+            return out / np.maximum(np.linalg.norm(out, axis=1, keepdims=True), 1e-30)
         n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)
         return n[self.face[sel]]
 
@@ -135,19 +144,15 @@ def make_atlas(garment: Garment, texels_per_cm: float = 10.0) -> Atlas:
 
 
 def dilate(image: np.ndarray, known: np.ndarray, steps: int = 4) -> np.ndarray:
-    """``image`` (N, N, C) with the unknown texels next to known ones set to the mean
-    of their known 4-neighbours, ``steps`` rings deep: a gutter so that bilinear
-    sampling at a panel's edge does not blend in the empty atlas around it."""
-    out = image.astype(np.float64).copy()
-    have = known.copy()
-    for _ in range(steps):
-        acc = np.zeros_like(out)
-        cnt = np.zeros(have.shape)
-        for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-            src_have = np.roll(have, (dr, dc), axis=(0, 1))
-            acc += np.roll(out, (dr, dc), axis=(0, 1)) * src_have[..., None]
-            cnt += src_have
-        new = ~have & (cnt > 0)
-        out[new] = acc[new] / cnt[new][:, None]
-        have = have | new
-    return out.astype(image.dtype) if image.dtype != np.float64 else out
+    """``image`` (N, N, C) with the unknown texels within ``steps`` texels of a known one
+    set to the nearest known texel's value: a gutter so that bilinear sampling at a
+    panel's edge does not blend in the empty atlas around it."""
+    from scipy.ndimage import distance_transform_edt
+
+    if not known.any():
+        return image.copy()
+    dist, (rows, cols) = distance_transform_edt(~known, return_indices=True)
+    out = image.copy()
+    ring = ~known & (dist <= steps)
+    out[ring] = image[rows[ring], cols[ring]]
+    return out

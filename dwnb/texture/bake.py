@@ -19,7 +19,7 @@ import numpy as np
 from dwnb.core.camera import Camera
 from dwnb.core.proximity import ProximityScene
 from dwnb.texture.atlas import Atlas
-from dwnb.texture.shading import SHADING_MODES, estimate_shading
+from dwnb.texture.shading import SHADING_MODES, estimate_shading, vertex_occlusion
 
 __all__ = ["Observation", "bake", "GRAZING_COS"]
 
@@ -131,9 +131,9 @@ def bake(atlas: Atlas, image: np.ndarray, camera: Camera, vertices: np.ndarray, 
     ok &= cos > GRAZING_COS
     stats["facing"] = int(ok.sum())
     idx = np.nonzero(ok)[0]
+    meshes = [(V, atlas.garment.faces)] + [(np.asarray(a, np.float64), np.asarray(b)) for a, b in occluders]
+    scene = ProximityScene(meshes)
     if len(idx):
-        meshes = [(V, atlas.garment.faces)] + [(np.asarray(a, np.float64), np.asarray(b)) for a, b in occluders]
-        scene = ProximityScene(meshes)
         origins = np.broadcast_to(camera.centre, (len(idx), 3))
         hits = scene.ray_cast(origins, P[idx] - camera.centre, tmax=np.inf)
         # the first hit is the texel itself (within the margin) or something in front of it
@@ -155,8 +155,20 @@ def bake(atlas: Atlas, image: np.ndarray, camera: Camera, vertices: np.ndarray, 
         # a texel's side in pixels as the camera sees it (foreshortened along the view)
         footprint = (0.01 / atlas.texels_per_cm) * camera.K[0, 0] / depth[sel] / np.sqrt(np.maximum(cos[sel], 0.2))
         raw = _sample(_pyramid(img), uv[sel, 0], uv[sel, 1], footprint)
-        facing = n[sel] * np.sign(np.einsum("kd,kd->k", n[sel], to_eye[sel]))[:, None]
-        e = estimate_shading(raw, facing, camera, shading)
+        side = np.einsum("kd,kd->k", n[sel], to_eye[sel]) >= 0
+        # the normals the renderer shades with: smooth, turned to the side seen, the face's
+        # own where the smooth one turns away from the eye (near silhouettes)
+        smooth = atlas.texel_normals(V, smooth=True)[sel] * np.where(side, 1.0, -1.0)[:, None]
+        geometric = n[sel] * np.where(side, 1.0, -1.0)[:, None]
+        facing = np.where((np.einsum("kd,kd->k", smooth, to_eye[sel]) > 0)[:, None], smooth, geometric)
+        occlusion = None
+        if shading == "fit":
+            ao_front, ao_back = vertex_occlusion(V, atlas.garment.faces, scene)
+            corners = atlas.garment.faces[atlas.face[inside][sel]]
+            w = atlas.barycentrics[inside][sel]
+            occlusion = np.where(side, np.einsum("kj,kj->k", w, ao_front[corners]),
+                                 np.einsum("kj,kj->k", w, ao_back[corners]))
+        e = estimate_shading(raw, facing, camera, shading, occlusion)
         rows, cols = np.nonzero(inside)
         colour[rows[sel], cols[sel]] = np.clip(raw / e[:, None], 0, 1)
         shade[rows[sel], cols[sel]] = e

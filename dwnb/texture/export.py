@@ -11,6 +11,7 @@ from typing import Sequence
 import numpy as np
 
 from dwnb.mesh.garment import Garment
+from dwnb.pattern.pattern import Pattern
 from dwnb.stages import GarmentTexture
 from dwnb.units import CM
 
@@ -104,7 +105,7 @@ def save_panel_images(folder: str | Path, texture: GarmentTexture, prefix: str =
     return files
 
 
-def save_printable(pattern, texture: GarmentTexture, folder: str | Path, stem: str = "pattern_textured",
+def save_printable(pattern: Pattern, texture: GarmentTexture, folder: str | Path, stem: str = "pattern_textured",
                    seam_allowance: float = 1.0, paper: str = "A4") -> dict[str, str]:
     """The pattern with its fabric at 1:1: ``<stem>.pdf`` (tiled pages) and ``<stem>.svg``,
     with a ``seam_allowance`` cm cutting line filled with the fabric."""

@@ -227,30 +227,32 @@ def _motif_fill(img: np.ndarray, known: np.ndarray, source: np.ndarray, target: 
 def _grain_fill(img: np.ndarray, known: np.ndarray, source: np.ndarray, target: np.ndarray,
                 tpc: float, rng: np.random.Generator) -> None:
     """The source's mean colour plus the fine grain (colour less its patch mean) of random
-    seen patches, patch by patch."""
+    seen patches, one patch per cell of a grid over the target."""
     rs, cs = np.nonzero(source)
     mean = img[rs, cs].mean(0)
     p = max(2, int(round(_GRAIN_PATCH_CM * tpc)))
     rt, ct = np.nonzero(target)
-    img[rt, ct] = mean
-    # patches of the source that are entirely seen lend their grain
     n = img.shape[0]
-    starts = [(r, c) for r, c in zip(rs[::max(1, len(rs) // 400)], cs[::max(1, len(cs) // 400)])
-              if r + p <= n and c + p <= n and source[r:r + p, c:c + p].all()]
-    if not starts:
+    # candidate patches: square windows entirely seen (an integral image counts them)
+    pick = np.linspace(0, len(rs) - 1, min(len(rs), 400)).astype(int)
+    r0, c0 = rs[pick], cs[pick]
+    fits = (r0 + p <= n) & (c0 + p <= n)
+    r0, c0 = r0[fits], c0[fits]
+    integral = np.pad(np.cumsum(np.cumsum(source, 0), 1), ((1, 0), (1, 0)))
+    full = (integral[r0 + p, c0 + p] - integral[r0, c0 + p] - integral[r0 + p, c0] + integral[r0, c0]) == p * p
+    r0, c0 = r0[full], c0[full]
+    if not len(r0):
+        img[rt, ct] = mean
         known[rt, ct] = True
         return
-    for r0 in range(rt.min() - rt.min() % p, rt.max() + 1, p):
-        for c0 in range(ct.min() - ct.min() % p, ct.max() + 1, p):
-            block = target[r0:r0 + p, c0:c0 + p]
-            if not block.any():
-                continue
-            sr, sc = starts[int(rng.integers(len(starts)))]
-            patch = img[sr:sr + p, sc:sc + p]
-            grain = patch - patch.reshape(-1, 3).mean(0)
-            h, w = block.shape
-            sub = img[r0:r0 + h, c0:c0 + w]
-            sub[block] = np.clip(mean + grain[:h, :w][block], 0, 1)
+    cell = (rt // p) * (n // p + 1) + ct // p
+    cells, inverse = np.unique(cell, return_inverse=True)
+    choice = rng.integers(len(r0), size=len(cells))
+    sr = r0[choice][inverse] + rt % p
+    sc = c0[choice][inverse] + ct % p
+    patch_mean = np.stack([img[r0[i]:r0[i] + p, c0[i]:c0[i] + p].reshape(-1, 3).mean(0) for i in range(len(r0))])
+    grain = img[sr, sc] - patch_mean[choice][inverse]
+    img[rt, ct] = np.clip(mean + grain, 0, 1)
     known[rt, ct] = True
 
 
@@ -312,22 +314,29 @@ def _match_seams(atlas: Atlas, img: np.ndarray, seen: np.ndarray) -> int:
     deltas = np.concatenate([d for _, d in pulls])
     if not len(points):
         return 0
+    # the correction is smooth: it is worked out on a grid of 2 mm-4 mm cells and read back per texel
     filled = (atlas.panel >= 0) & ~seen
-    rows, cols = np.nonzero(filled)
+    step = max(1, int(atlas.texels_per_cm // 2.5))
+    coarse = filled[::step, ::step]
+    rows, cols = np.nonzero(coarse)
     if not len(rows):
         return 0
     fade = _SEAM_FADE_CM * atlas.texels_per_cm
     tree = cKDTree(points.astype(np.float64))
-    k = min(8, len(points))
-    dist, idx = tree.query(np.column_stack([rows, cols]).astype(np.float64), k=k,
-                           distance_upper_bound=3 * fade)
+    k = min(6, len(points))
+    centres = np.column_stack([rows, cols]).astype(np.float64) * step
+    dist, idx = tree.query(centres, k=k, distance_upper_bound=2.5 * fade)
     dist, idx = dist.reshape(len(rows), k), idx.reshape(len(rows), k)
     valid = idx < len(points)
     w = np.where(valid, 1.0 / (1.0 + dist), 0.0)
     d = np.where(valid[..., None], deltas[np.minimum(idx, len(points) - 1)], 0.0)
     mean = (w[..., None] * d).sum(1) / np.maximum(w.sum(1), 1e-12)[:, None]
     near = np.where(valid.any(1), np.exp(-(np.min(np.where(valid, dist, np.inf), 1) / fade) ** 2), 0.0)
-    img[rows, cols] = np.clip(img[rows, cols] + near[:, None] * mean, 0, 1)
+    field = np.zeros(coarse.shape + (3,))
+    field[rows, cols] = near[:, None] * mean
+    # each fine texel takes its cell's correction (cells cover step x step texels)
+    fine = np.repeat(np.repeat(field, step, 0), step, 1)[:atlas.size, :atlas.size]
+    img[filled] = np.clip(img[filled] + fine[filled], 0, 1)
     return int(len(points))
 
 
