@@ -326,3 +326,42 @@ def test_an_outfit_is_draped_together_bottom_up_else_garment_by_garment():
     assert "the layers intersect" in run.errors["outfit"] and "drape" not in run.errors
     assert [g.drape.garments[0].pattern.name for g in out] == ["jacket", "tee", "skirt_2_panels"]
     assert _Run(None).drape_garments(None, masks, masks, preds, None)[0].drape is None
+
+
+def test_every_draped_garment_of_an_outfit_gets_its_own_texture():
+    import dataclasses
+    from types import SimpleNamespace
+
+    from dwnb.pipeline import _Run
+    from dwnb.stages import GarmentResult, GarmentTexture, PatternPrediction
+
+    def drape_of(n):
+        gs = [SimpleNamespace(faces=np.zeros((1, 3), int), name=f"g{k}") for k in range(n)]
+        return SimpleNamespace(garments=gs, garment_vertices=lambda i: np.full((3, 3), float(i)))
+
+    calls = []
+
+    def texturer(image, camera, drape, index, mask, occluders=()):
+        calls.append((index, len(occluders), int(mask.sum())))
+        if int(mask.sum()) == 3:
+            raise ValueError("nothing of the garment is seen in the photo")
+        return GarmentTexture(np.zeros((2, 2, 3), np.uint8), np.zeros((2, 2), bool), 1.0, "test")
+
+    pred = PatternPrediction(None, "tee", "test")  # type: ignore[arg-type]
+    masks = [np.zeros((4, 4), bool) for _ in range(3)]
+    for k, m in enumerate(masks):
+        m.flat[:k + 1] = True
+    together = drape_of(3)
+    garments = [GarmentResult(m, m, pred, together, layer=2 - k, drape_index=2 - k) for k, m in enumerate(masks)]
+    run = _Run(None)
+    out = run.texture_garments(texturer, np.zeros((4, 4, 3), np.uint8), None, garments)
+    # one call per garment, each with its own index in the shared drape and no extra occluders
+    assert calls == [(2, 0, 1), (1, 0, 2), (0, 0, 3)]
+    assert out[0].texture is not None and out[1].texture is not None and out[2].texture is None
+    assert "garment 2" in run.errors["texture"] and "nothing of the garment" in run.errors["texture"]
+    # draped one by one: the others are occluders; an undraped garment is left as it is
+    calls.clear()
+    apart = [dataclasses.replace(g, drape=drape_of(1), drape_index=0) for g in garments[:2]]
+    apart.append(dataclasses.replace(garments[2], drape=None))
+    out = _Run(None).texture_garments(texturer, np.zeros((4, 4, 3), np.uint8), None, apart)
+    assert calls == [(0, 1, 1), (0, 1, 2)] and out[2].texture is None

@@ -46,7 +46,8 @@ class Observation:
     stats: dict
 
 
-def _erode(mask: np.ndarray) -> np.ndarray:
+def erode(mask: np.ndarray) -> np.ndarray:
+    """``mask`` (H, W) bool less its boundary pixels (4-neighbourhood)."""
     m = mask.copy()
     m[1:] &= mask[:-1]
     m[:-1] &= mask[1:]
@@ -142,7 +143,7 @@ def bake(atlas: Atlas, image: np.ndarray, camera: Camera, vertices: np.ndarray, 
     stats["unoccluded"] = int(ok.sum())
     px = np.clip(uv[:, 0], 0, w - 1).astype(np.int64)
     py = np.clip(uv[:, 1], 0, h - 1).astype(np.int64)
-    ok &= _erode(m)[py, px]
+    ok &= erode(m)[py, px]
     stats["in_mask"] = int(ok.sum())
 
     N = atlas.size

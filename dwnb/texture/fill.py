@@ -36,6 +36,7 @@ _LATTICE_TEXELS_PER_CM = 4.0  # the autocorrelation's resolution
 _LATTICE_RANGE_CM = 12.0      # the longest period looked for
 _LATTICE_MIN_CM = 0.5         # shorter shifts are the fabric's own smoothness
 _MIN_CORRELATION = 0.5
+MIN_SEEN_SHARE = 0.02        # under this share seen, the photo's garment colour fills the rest
 _MIN_EXPLAINED = 0.3          # share of the seen fabric's variance a print's motif must explain
 _MOTIF_BINS = 24
 _SEAM_FADE_CM = 4.0
@@ -341,11 +342,31 @@ def _match_seams(atlas: Atlas, img: np.ndarray, seen: np.ndarray) -> int:
 
 
 # ------------------------------------------------------------------ all of it
-def fill(atlas: Atlas, colour: np.ndarray, seen: np.ndarray, seed: int = 0) -> Filled:
+def _fill_from_photo(atlas: Atlas, colour: np.ndarray, seen: np.ndarray, pixels: np.ndarray) -> Filled:
+    img = np.where(seen[..., None], np.asarray(colour, dtype=np.float64), 0.0)
+    filled = atlas.inside & ~seen
+    img[filled] = np.median(pixels, axis=0)
+    methods = {name: "the photo's garment colour" for name in atlas.garment.panel_names}
+    stats = {"lattice_cm": None, "lattice_correlation": None, "seam_pairs_pulled": 0, "seam_difference_before": 0.0,
+             "seam_difference_after": 0.0, "motif_explained": None,
+             "seen_share": round(float(seen.sum() / max(atlas.inside.sum(), 1)), 4),
+             "note": "the drape hardly meets the garment's mask in the photo: filled with the mask's median colour"}
+    return Filled(img, seen, filled, methods, stats)
+
+
+def fill(atlas: Atlas, colour: np.ndarray, seen: np.ndarray, seed: int = 0,
+         fallback: np.ndarray | None = None) -> Filled:
     """Fill the texels of ``atlas`` that ``seen`` (N, N) does not cover from those it
-    does (``colour`` (N, N, 3) sRGB in [0, 1]). Raises ValueError when nothing is seen."""
+    does (``colour`` (N, N, 3) sRGB in [0, 1]).
+
+    Where under ``MIN_SEEN_SHARE`` of the garment is seen (its drape and its mask in the
+    photo hardly meet: a prediction of another shape) and ``fallback`` colours (k, 3)
+    are given (the photo's pixels in the garment's mask), the unseen texels take their
+    median colour. Raises ValueError when nothing is seen and there is no fallback."""
     inside = atlas.inside
     seen = np.asarray(seen, bool) & inside
+    if fallback is not None and len(fallback) and seen.sum() < MIN_SEEN_SHARE * inside.sum():
+        return _fill_from_photo(atlas, colour, seen, np.asarray(fallback, dtype=np.float64))
     if not seen.any():
         raise ValueError("nothing of the garment is seen in the photo: there is no colour to fill from")
     img = np.where(seen[..., None], np.asarray(colour, dtype=np.float64), 0.0)

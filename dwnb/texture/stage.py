@@ -63,7 +63,7 @@ class PhotoTexturer:
         others += list(occluders)
         seen = bake(atlas, image, camera, drape.garment_vertices(index), mask, others, self.shading)
         t2 = time.perf_counter()
-        filled = fill(atlas, seen.colour, seen.seen, self.seed)
+        filled = fill(atlas, seen.colour, seen.seen, self.seed, fallback=_mask_pixels(image, mask))
         t3 = time.perf_counter()
         rgb = np.round(dilate(filled.image, atlas.inside, _GUTTER) * 255).astype(np.uint8)
         panels = atlas.panel_images(rgb)
@@ -77,3 +77,14 @@ class PhotoTexturer:
                              "total": round(time.perf_counter() - t0, 3)}}
         return GarmentTexture(rgb, seen.seen, atlas.texels_per_cm, f"photo bake ({self.shading} shading)",
                               atlas.side_cm, atlas.inside, panels, panel_seen, filled.methods, stats)
+
+
+def _mask_pixels(image: np.ndarray, mask: np.ndarray, limit: int = 20000) -> np.ndarray:
+    """(k, 3) colours in [0, 1] of the photo inside the mask eroded by a pixel (at most ``limit``)."""
+    from dwnb.texture.bake import erode
+
+    m = erode(np.asarray(mask, bool))
+    px = np.asarray(image)[m]
+    if len(px) > limit:
+        px = px[np.linspace(0, len(px) - 1, limit).astype(int)]
+    return px.astype(np.float64) / 255.0

@@ -279,3 +279,15 @@ def test_the_stage_paints_a_garment_and_writes_its_outputs(tee, tmp_path):
     # nothing of the garment in the mask: a clear error
     with pytest.raises(ValueError, match="nothing of the garment is seen"):
         PhotoTexturer(texels_per_cm=2.0)(res.rgb, cam, drape, 0, np.zeros(res.object_id.shape, bool))
+
+
+def test_a_drape_that_misses_the_mask_takes_the_photos_garment_colour(tee):
+    drape = _drape_of(tee)
+    cam = Camera.framing(tee.vertices, azimuth_deg=0, width=200, height=200)
+    photo = np.full((200, 200, 3), 40, np.uint8)
+    photo[:, :30] = (200, 30, 60)
+    mask = np.zeros((200, 200), bool)
+    mask[:, :30] = True   # the garment in the photo is at the left edge, the drape in the middle
+    tex = PhotoTexturer(texels_per_cm=2.0)(photo, cam, drape, 0, mask)
+    assert tex.seen_share < 0.02 and set(tex.fills.values()) == {"the photo's garment colour"}
+    assert np.abs(tex.image[tex.inside & ~tex.coverage].astype(int) - (200, 30, 60)).max() <= 1
