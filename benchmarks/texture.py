@@ -28,6 +28,9 @@ from pathlib import Path
 import numpy as np
 
 
+_LUMA = np.array([0.2126, 0.7152, 0.0722])
+
+
 def _garments(folder: Path, meta: dict):
     from dwnb.mesh.garment import mesh_pattern
     from dwnb.pattern import Pattern
@@ -132,6 +135,27 @@ def measure_sample(folder: Path, texturer, limit_views: int | None = None) -> li
                        meta["garments"][i]["fabric"]["kind"], "pose": k, "view": view["index"], "garment": i,
                        "clean": _clean(view["finish"]), "seen_share": tex.seen_share, "seconds": seconds,
                        "fills": sorted(set(tex.fills.values()))}
+                if seen.any():
+                    # what the stage cannot know from one photo: the light's and the exposure's level
+                    # (diagnostic: the seen error once the baked lightness is scaled to the truth's)
+                    from dwnb.image import linear_to_srgb, srgb_to_linear
+
+                    lin_b, lin_t = srgb_to_linear(tex.image[seen] / 255.0), srgb_to_linear(truth[seen] / 255.0)
+                    ratio = float(np.mean(lin_b @ _LUMA) / max(np.mean(lin_t @ _LUMA), 1e-9))
+                    row["level_ratio"] = ratio
+                    matched = np.round(linear_to_srgb(lin_b / ratio) * 255).astype(np.uint8)
+                    row["de_seen_level_matched"] = float(np.mean(_lab_error(matched, truth[seen])))
+                if seen.any():
+                    # the truth as this photo can show it: blurred to the size of a pixel on the cloth
+                    from scipy.ndimage import gaussian_filter
+
+                    _, depth = cam.project(V[i])
+                    pixel_cm = 100 * float(np.median(depth[depth > 0])) / cam.K[0, 0]
+                    sigma = 0.5 * pixel_cm * tex.texels_per_cm
+                    soft = np.stack([gaussian_filter(truth[..., c].astype(np.float64), sigma) for c in range(3)], -1)
+                    soft8 = np.clip(np.round(soft), 0, 255).astype(np.uint8)
+                    row["pixel_cm"] = pixel_cm
+                    row["de_seen_photo_resolution"] = float(np.mean(_lab_error(tex.image[seen], soft8[seen])))
                 for name, sel in (("seen", seen), ("filled", filled)):
                     if sel.any():
                         row[f"de_{name}"] = float(np.mean(_lab_error(tex.image[sel], truth[sel])))
@@ -148,12 +172,63 @@ def measure_sample(folder: Path, texturer, limit_views: int | None = None) -> li
     return rows
 
 
+def measure_pipeline(folder: Path, pipeline, limit_views: int = 1) -> list[dict]:
+    """The whole pipeline on the sample's photos (its own pose, fit, masks, prediction and
+    drape), then its texture against the truth: the mean colour of each textured garment
+    against the true fabric's mean (CIEDE2000), beside the flat baseline's (the mean of the
+    photo's mask pixels), for the garment whose mask overlaps the true one most."""
+    from PIL import Image
+
+    meta = json.loads((folder / "meta.json").read_text())
+    truths = [np.asarray(Image.open(folder / g["texture"]).convert("RGB"))
+              for g in sorted(meta["garments"], key=lambda m: m["layer"])]
+    garments = _garments(folder, meta)
+    rows = []
+    for view in meta["views"][::max(1, len(meta["views"]) // max(limit_views, 1))][:limit_views]:
+        photo = np.asarray(Image.open(folder / view["image"]).convert("RGB"))
+        labels = np.asarray(Image.open(folder / view["labels"]))
+        t0 = time.perf_counter()
+        try:
+            result = pipeline.run(photo)
+        except Exception as exc:  # a refused photo counts as such
+            rows.append({"sample": folder.name, "view": view["image"], "error": f"{type(exc).__name__}: {exc}"})
+            continue
+        for i, truth in enumerate(truths):
+            want = labels == 2 + i
+            if want.sum() < 50:
+                continue
+            ious = [float((g.mask & want).sum() / max((g.mask | want).sum(), 1)) for g in result.garments]
+            k = int(np.argmax(ious))
+            g = result.garments[k]
+            row = {"sample": folder.name, "view": view["image"], "garment": i, "iou": ious[k],
+                   "class": meta["garments"][i]["class"], "predicted": g.prediction.garment_class,
+                   "clean": _clean(view["finish"]), "seconds": time.perf_counter() - t0}
+            uv = garments[i].atlas_uv()
+            n = truth.shape[0]
+            # the true fabric's mean over its panels (texels under the garment's UVs)
+            cols = np.clip((uv[:, 0] * n).astype(int), 0, n - 1)
+            rws = np.clip(((1 - uv[:, 1]) * n).astype(int), 0, n - 1)
+            true_mean = truth[rws, cols].astype(np.float64).mean(0) / 255
+            flat = photo[g.mask].astype(np.float64).mean(0) / 255 if g.mask.any() else np.full(3, 0.5)
+            row["flat_mean_colour"] = float(_lab_error(flat[None], true_mean[None])[0])
+            if g.texture is not None:
+                tex = g.texture
+                mean = tex.image[tex.inside].astype(np.float64).mean(0) / 255
+                row["de_mean_colour"] = float(_lab_error(mean[None], true_mean[None])[0])
+                row["seen_share"] = tex.seen_share
+            else:
+                row["texture_error"] = result.errors.get("texture") or result.errors.get("drape", "not draped")
+            rows.append(row)
+    return rows
+
+
 def summarise(rows: list[dict]) -> dict:
     ok = [r for r in rows if "error" not in r]
     out: dict = {"photos_garments": len(rows), "errors": len(rows) - len(ok)}
     for subset, sel in (("all", ok), ("clean", [r for r in ok if r["clean"]])):
         s: dict = {"n": len(sel)}
-        for key in ("de_seen", "de_filled", "flat_seen", "flat_filled", "seen_share", "seconds"):
+        for key in ("de_seen", "de_filled", "flat_seen", "flat_filled", "de_seen_level_matched", "level_ratio",
+                    "de_seen_photo_resolution", "pixel_cm", "seen_share", "seconds"):
             vals = [r[key] for r in sel if key in r]
             if vals:
                 s[key] = round(float(np.mean(vals)), 3)
@@ -184,6 +259,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--texels-per-cm", type=float, default=10.0)
     ap.add_argument("--views", type=int, default=None, help="at most this many views per pose")
     ap.add_argument("--samples", type=int, default=None, help="at most this many samples")
+    ap.add_argument("--pipeline", action="store_true",
+                    help="the pipeline's own pose, masks, prediction and drape instead of the truth inputs")
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args(argv)
     texturer = PhotoTexturer(texels_per_cm=args.texels_per_cm, shading=args.shading)
@@ -198,6 +275,23 @@ def main(argv: list[str] | None = None) -> int:
     chosen = chosen[:args.samples]
     rows: list[dict] = []
     t0 = time.perf_counter()
+    if args.pipeline:
+        from dwnb.pipeline import Pipeline
+
+        pipe = Pipeline.default(texturer=texturer)
+        for n, f in enumerate(chosen, 1):
+            rows += measure_pipeline(f, pipe, args.views or 1)
+            print(f"[{time.perf_counter() - t0:6.0f} s] {n}/{len(chosen)} {f.name}", file=sys.stderr, flush=True)
+        ok = [r for r in rows if "de_mean_colour" in r]
+        summary = {"photos_garments": len(rows), "textured": len(ok), "refused": sum("error" in r for r in rows),
+                   "de_mean_colour": round(float(np.mean([r["de_mean_colour"] for r in ok])), 3) if ok else None,
+                   "flat_mean_colour": round(float(np.mean([r["flat_mean_colour"] for r in ok])), 3) if ok else None,
+                   "seen_share": round(float(np.mean([r["seen_share"] for r in ok])), 3) if ok else None,
+                   "split": args.split, "samples": len(chosen), "mode": "pipeline"}
+        print(json.dumps(summary, indent=1))
+        if args.out:
+            args.out.write_text(json.dumps({"summary": summary, "rows": rows}, indent=1) + "\n")
+        return 0
     for n, f in enumerate(chosen, 1):
         rows += measure_sample(f, texturer, args.views)
         print(f"[{time.perf_counter() - t0:6.0f} s] {n}/{len(chosen)} {f.name}", file=sys.stderr, flush=True)

@@ -251,9 +251,18 @@ def _grain_fill(img: np.ndarray, known: np.ndarray, source: np.ndarray, target: 
     choice = rng.integers(len(r0), size=len(cells))
     sr = r0[choice][inverse] + rt % p
     sc = c0[choice][inverse] + ct % p
-    patch_mean = np.stack([img[r0[i]:r0[i] + p, c0[i]:c0[i] + p].reshape(-1, 3).mean(0) for i in range(len(r0))])
-    grain = img[sr, sc] - patch_mean[choice][inverse]
-    img[rt, ct] = np.clip(mean + grain, 0, 1)
+    # the grain is the fabric's fine structure only (what a 0.5 cm blur takes away), so that
+    # shading, folds and stains in a patch are not copied as blocks; outliers are clipped
+    from scipy.ndimage import gaussian_filter
+
+    sigma = 0.5 * tpc
+    rows = slice(int(r0.min()), int(r0.max()) + p)
+    cols = slice(int(c0.min()), int(c0.max()) + p)
+    window = img[rows, cols]
+    fine = window - np.stack([gaussian_filter(window[..., ch], sigma, mode="nearest") for ch in range(3)], -1)
+    grain = fine[sr - rows.start, sc - cols.start]
+    spread = np.std(fine[source[rows, cols]], axis=0) + 1e-6
+    img[rt, ct] = np.clip(mean + np.clip(grain, -2 * spread, 2 * spread), 0, 1)
     known[rt, ct] = True
 
 
