@@ -11,7 +11,7 @@ SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 APT_PACKAGES := build-essential cmake libcgal-dev libembree-dev libeigen3-dev libtbb-dev libgmp-dev libmpfr-dev libsuitesparse-dev libopenblas0-pthread poppler-utils
 DEMO_OUT := out/demo
 DEMO_PATTERN := dwnb/data/patterns/garmentcode/shirt_mean_specification.json
-DEMO_IMAGE := dwnb/data/demo/person.png
+DEMO_IMAGE := dwnb/data/demo/outfit.jpg
 PYTEST_ARGS ?=
 # make data: the default training set (docs/dataset.md), outside the work tree
 DATA_OUT ?= $(HOME)/dwnb-data/train
@@ -107,7 +107,7 @@ typecheck: install
 
 demo: install
 	@mkdir -p $(DEMO_OUT)
-	# the whole pipeline on the bundled photo (a render of a test-split design: dwnb/data/demo/README.md)
+	# the whole pipeline on the bundled outfit photo (a real photo, Apache-2.0: dwnb/data/demo/README.md)
 	$(VENV)/bin/dwnb run $(DEMO_IMAGE) --out $(DEMO_OUT)/run
 	$(VENV)/bin/dwnb pattern check $(DEMO_PATTERN)
 	$(VENV)/bin/dwnb pattern export $(DEMO_PATTERN) --svg $(DEMO_OUT)/shirt.svg --png $(DEMO_OUT)/shirt.png --dxf $(DEMO_OUT)/shirt.dxf --pdf $(DEMO_OUT)/shirt_tiles.pdf

@@ -37,6 +37,7 @@ _LATTICE_RANGE_CM = 12.0      # the longest period looked for
 _LATTICE_MIN_CM = 0.5         # shorter shifts are the fabric's own smoothness
 _MIN_CORRELATION = 0.5
 MIN_SEEN_SHARE = 0.02        # under this share seen, the photo's garment colour fills the rest
+_OUTLIER_MADS = 4.0
 _MIN_EXPLAINED = 0.3          # share of the seen fabric's variance a print's motif must explain
 _MOTIF_BINS = 24
 _SEAM_FADE_CM = 4.0
@@ -58,18 +59,20 @@ class Filled:
 
 # ------------------------------------------------------------------ matching panels
 def _panel_boxes(atlas: Atlas) -> list[tuple[float, np.ndarray, np.ndarray]]:
-    out = []
+    """Per panel: its texel count and its outline's bounding box (corner, size) in cm."""
     uv = atlas.garment.uv
+    counts = np.bincount(atlas.panel[atlas.panel >= 0].astype(np.int64), minlength=len(atlas.garment.panel_names))
+    out = []
     for k in range(len(atlas.garment.panel_names)):
         p = uv[atlas.garment.vertex_panel == k]
         lo, hi = p.min(0), p.max(0)
-        out.append((float((atlas.panel == k).sum()), lo, hi - lo))
+        out.append((float(counts[k]), lo, hi - lo))
     return out
 
 
-def panel_pairs(atlas: Atlas) -> dict[int, int]:
+def panel_pairs(atlas: Atlas, boxes: list | None = None) -> dict[int, int]:
     """Panel index -> its matching panel (mutually the most alike, within the tolerance)."""
-    boxes = _panel_boxes(atlas)
+    boxes = _panel_boxes(atlas) if boxes is None else boxes
     n = len(boxes)
     score = np.full((n, n), np.inf)
     for i in range(n):
@@ -88,10 +91,9 @@ def panel_pairs(atlas: Atlas) -> dict[int, int]:
     return pairs
 
 
-def _map_panel(atlas: Atlas, px: np.ndarray, py: np.ndarray, src: int, dst: int, mirror: bool):
+def _map_panel(atlas: Atlas, px: np.ndarray, py: np.ndarray, src: int, dst: int, mirror: bool, boxes: list):
     """Atlas rows and columns in panel ``src`` of the texels of panel ``dst`` (its bounding box
     mapped onto src's), and which of them land inside src."""
-    boxes = _panel_boxes(atlas)
     (_, lo_s, sz_s), (_, lo_d, sz_d) = boxes[src], boxes[dst]
     rows, cols = np.nonzero(atlas.panel == dst)
     tx = (px[rows, cols] - lo_d[0]) / max(sz_d[0], 1e-9)
@@ -113,8 +115,9 @@ def _fill_from_pairs(atlas: Atlas, img: np.ndarray, known: np.ndarray, seen: np.
                      methods: dict) -> None:
     px, py = atlas.panel_cm()
     names = atlas.garment.panel_names
-    for dst, src in panel_pairs(atlas).items():
-        maps = [_map_panel(atlas, px, py, src, dst, mirror) for mirror in (False, True)]
+    boxes = _panel_boxes(atlas)
+    for dst, src in panel_pairs(atlas, boxes).items():
+        maps = [_map_panel(atlas, px, py, src, dst, mirror, boxes) for mirror in (False, True)]
         rows, cols, r, c, ok = max(maps, key=lambda m: float(m[-1].mean()))
         take = ok & ~known[rows, cols] & seen[r, c]
         if take.any():
@@ -351,6 +354,24 @@ def _match_seams(atlas: Atlas, img: np.ndarray, seen: np.ndarray) -> int:
 
 
 # ------------------------------------------------------------------ all of it
+def _plain_outliers(atlas: Atlas, img: np.ndarray, seen: np.ndarray) -> np.ndarray:
+    """Seen texels of a plain fabric whose colour stands far out of their panel's (a hand,
+    hair or the other garment inside the mask, a highlight): further from the panel's
+    median colour than ``_OUTLIER_MADS`` median absolute deviations and 0.15 (RGB)."""
+    out = np.zeros_like(seen)
+    for k in range(len(atlas.garment.panel_names)):
+        sel = seen & (atlas.panel == k)
+        if sel.sum() < 50:
+            continue
+        c = img[sel]
+        d = np.linalg.norm(c - np.median(c, axis=0), axis=1)
+        limit = max(_OUTLIER_MADS * 1.4826 * float(np.median(d)), 0.15)
+        rows, cols = np.nonzero(sel)
+        far = d > limit
+        out[rows[far], cols[far]] = True
+    return out
+
+
 def _fill_from_photo(atlas: Atlas, colour: np.ndarray, seen: np.ndarray, pixels: np.ndarray) -> Filled:
     img = np.where(seen[..., None], np.asarray(colour, dtype=np.float64), 0.0)
     filled = atlas.inside & ~seen
@@ -379,23 +400,29 @@ def fill(atlas: Atlas, colour: np.ndarray, seen: np.ndarray, seed: int = 0,
     if not seen.any():
         raise ValueError("nothing of the garment is seen in the photo: there is no colour to fill from")
     img = np.where(seen[..., None], np.asarray(colour, dtype=np.float64), 0.0)
-    known = seen.copy()
-    names = atlas.garment.panel_names
-    methods = {name: "seen" for name in names}
-    _fill_from_pairs(atlas, img, known, seen, methods)
     factor = max(1, int(atlas.texels_per_cm // _LATTICE_TEXELS_PER_CM))
     luma = img @ np.array([0.2126, 0.7152, 0.0722])
     small, small_known = _downsample(luma[..., None], seen, factor)
     garment_lattice = find_lattice(small[..., 0], small_known, atlas.texels_per_cm / factor)
     if garment_lattice is not None:   # a lattice whose motif does not explain the fabric is noise
-        trial_known = known.copy()
-        e = _motif_fill(img.copy(), trial_known, seen, np.zeros_like(seen), garment_lattice[0],
+        e = _motif_fill(img.copy(), seen.copy(), seen, np.zeros_like(seen), garment_lattice[0],
                         atlas.texels_per_cm, atlas.side_cm)
         if e < _MIN_EXPLAINED:
             garment_lattice = None
+    rejected = 0
+    if garment_lattice is None:   # a plain fabric: what stands far out of it is not the fabric
+        outliers = _plain_outliers(atlas, img, seen)
+        rejected = int(outliers.sum())
+        seen = seen & ~outliers
+        img[outliers] = 0.0
+    known = seen.copy()
+    names = atlas.garment.panel_names
+    methods = {name: "seen" for name in names}
+    _fill_from_pairs(atlas, img, known, seen, methods)
     rng = np.random.default_rng(seed)
     stats: dict = {"lattice_cm": None if garment_lattice is None else np.round(garment_lattice[0], 3).tolist(),
-                   "lattice_correlation": None if garment_lattice is None else round(garment_lattice[1], 3)}
+                   "lattice_correlation": None if garment_lattice is None else round(garment_lattice[1], 3),
+                   "outliers_rejected": rejected}
     explained = []
     for k, name in enumerate(names):
         target = (atlas.panel == k) & ~known

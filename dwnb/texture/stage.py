@@ -71,11 +71,11 @@ class PhotoTexturer:
         for k, name in enumerate(garment.panel_names):
             if name in panels:
                 rs, cs = atlas.panel_window(k)
-                panel_seen[name] = seen.seen[rs, cs] & (atlas.panel[rs, cs] == k)
+                panel_seen[name] = filled.seen[rs, cs] & (atlas.panel[rs, cs] == k)
         stats = {**seen.stats, **filled.stats, "atlas_texels": atlas.size,
                  "seconds": {"atlas": round(t1 - t0, 3), "bake": round(t2 - t1, 3), "fill": round(t3 - t2, 3),
                              "total": round(time.perf_counter() - t0, 3)}}
-        return GarmentTexture(rgb, seen.seen, atlas.texels_per_cm, f"photo bake ({self.shading} shading)",
+        return GarmentTexture(rgb, filled.seen, atlas.texels_per_cm, f"photo bake ({self.shading} shading)",
                               atlas.side_cm, atlas.inside, panels, panel_seen, filled.methods, stats)
 
 

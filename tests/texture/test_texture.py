@@ -213,9 +213,15 @@ def test_a_plain_fabric_fills_with_its_colour(tee, atlas):
     base = np.array([0.2, 0.35, 0.6])
     colour = np.clip(base + rng.normal(0, 0.02, (atlas.size, atlas.size, 3)), 0, 1)
     seen = atlas.panel == tee.panel_names.index("front")
+    # a hand inside the mask: a skin-coloured blob on the seen front
+    rows, cols = np.nonzero(seen)
+    r0, c0 = rows.mean().astype(int), cols.mean().astype(int)
+    colour[r0 - 10:r0 + 10, c0 - 10:c0 + 10] = (0.85, 0.65, 0.55)
     out = fill(atlas, colour, seen)
     assert out.stats["lattice_cm"] is None
+    assert out.stats["outliers_rejected"] >= 400 and not out.seen[r0, c0] and out.filled[r0, c0]
     assert np.abs(out.image[out.filled].mean(0) - base).max() < 0.02
+    assert np.abs(out.image[r0, c0] - base).max() < 0.1
     with pytest.raises(ValueError, match="nothing of the garment is seen"):
         fill(atlas, colour, np.zeros_like(seen))
 
