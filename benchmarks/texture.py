@@ -131,10 +131,12 @@ def measure_sample(folder: Path, texturer, limit_views: int | None = None) -> li
                 truth = np.asarray(Image.fromarray(truths[i]).resize((n, n), Image.BILINEAR))
                 seen, filled = tex.coverage & tex.inside, tex.inside & ~tex.coverage
                 flat = tex.image[seen].astype(np.float64).mean(0) / 255
-                row = {"sample": folder.name, "class": meta["garments"][i]["class"], "fabric":
+                row = {"sample": folder.name, "split": meta.get("split"), "class": meta["garments"][i]["class"], "fabric":
                        meta["garments"][i]["fabric"]["kind"], "pose": k, "view": view["index"], "garment": i,
                        "clean": _clean(view["finish"]), "seen_share": tex.seen_share, "seconds": seconds,
-                       "fills": sorted(set(tex.fills.values()))}
+                       "fills": sorted(set(tex.fills.values())),
+                       "seam_before": tex.stats.get("seam_difference_before"),
+                       "seam_after": tex.stats.get("seam_difference_after")}
                 if seen.any():
                     # what the stage cannot know from one photo: the light's and the exposure's level
                     # (diagnostic: the seen error once the baked lightness is scaled to the truth's)
@@ -228,7 +230,7 @@ def summarise(rows: list[dict]) -> dict:
     for subset, sel in (("all", ok), ("clean", [r for r in ok if r["clean"]])):
         s: dict = {"n": len(sel)}
         for key in ("de_seen", "de_filled", "flat_seen", "flat_filled", "de_seen_level_matched", "level_ratio",
-                    "de_seen_photo_resolution", "pixel_cm", "seen_share", "seconds"):
+                    "de_seen_photo_resolution", "pixel_cm", "seen_share", "seconds", "seam_before", "seam_after"):
             vals = [r[key] for r in sel if key in r]
             if vals:
                 s[key] = round(float(np.mean(vals)), 3)
@@ -239,6 +241,14 @@ def summarise(rows: list[dict]) -> dict:
             s["held_out_truth"] = round(float(np.nanmean([h["truth"] for h in held])), 3)
             s["held_out_n"] = len(held)
         out[subset] = s
+    for split in ("train", "val", "test"):
+        sel = [r for r in ok if r.get("split") == split]
+        if sel:
+            out[f"split_{split}"] = {"n": len(sel), "samples": len({r["sample"] for r in sel}),
+                                     **{k: round(float(np.mean([r[k] for r in sel if k in r])), 3)
+                                        for k in ("de_seen", "de_filled", "flat_seen", "flat_filled",
+                                                  "de_seen_photo_resolution", "de_seen_level_matched")
+                                        if any(k in r for r in sel)}}
     by_fabric: dict = {}
     for r in ok:
         by_fabric.setdefault(r["fabric"], []).append(r)

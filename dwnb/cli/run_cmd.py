@@ -19,8 +19,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--max-edge", type=float, default=6.0, metavar="CM", help="drape mesh resolution (default 6 cm)")
     p.add_argument("--no-drape", action="store_true", help="stop after the pattern (no cloth simulation)")
     p.add_argument("--no-texture", action="store_true", help="do not bake the photo's fabric into the pattern")
-    p.add_argument("--texels-per-cm", type=float, default=10.0, metavar="N",
-                   help="the texture's resolution on the pattern (default 10: 1 mm texels)")
+    p.add_argument("--texels-per-cm", type=float, default=5.0, metavar="N",
+                   help="the texture's resolution on the pattern (default 5: 2 mm texels, finer than a photo's "
+                        "pixel on the cloth; docs/texture.md)")
     p.add_argument("--predictor", choices=("transformer", "retrieval"), default=None,
                    help="the fusion transformer (default, where its model is installed) or the retrieval baseline")
     p.add_argument("--model", type=Path, default=None, metavar="DIR",

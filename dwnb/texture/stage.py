@@ -24,7 +24,7 @@ from dwnb.texture.shading import SHADING_MODES
 
 __all__ = ["PhotoTexturer", "DEFAULT_TEXELS_PER_CM"]
 
-DEFAULT_TEXELS_PER_CM = 10.0
+DEFAULT_TEXELS_PER_CM = 5.0   # 2 mm texels: as accurate as 10 per cm from photos (benchmarks/texture_speed.py), a third of the time
 _GUTTER = 4
 
 
@@ -32,7 +32,7 @@ _GUTTER = 4
 class PhotoTexturer:
     """The offline texture stage (docs/texture.md).
 
-    texels_per_cm  the atlas' resolution (10: 1 mm texels)
+    texels_per_cm  the atlas' resolution (5: 2 mm texels)
     shading        how the photo's shading is removed: "fit", "renderer" or "none"
     seed           for the plain-fabric grain's patch choice
     """
