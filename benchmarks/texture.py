@@ -266,14 +266,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("dataset", type=Path)
     ap.add_argument("--split", default="test", choices=("train", "val", "test", "all"))
     ap.add_argument("--shading", default="fit", choices=("fit", "renderer", "none"))
-    ap.add_argument("--texels-per-cm", type=float, default=10.0)
+    ap.add_argument("--texels-per-cm", type=float, default=5.0)
+    ap.add_argument("--plain-detail", type=float, default=None, help="PhotoTexturer.plain_detail (default its own)")
     ap.add_argument("--views", type=int, default=None, help="at most this many views per pose")
     ap.add_argument("--samples", type=int, default=None, help="at most this many samples")
     ap.add_argument("--pipeline", action="store_true",
                     help="the pipeline's own pose, masks, prediction and drape instead of the truth inputs")
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args(argv)
-    texturer = PhotoTexturer(texels_per_cm=args.texels_per_cm, shading=args.shading)
+    extra = {} if args.plain_detail is None else {"plain_detail": args.plain_detail}
+    texturer = PhotoTexturer(texels_per_cm=args.texels_per_cm, shading=args.shading, **extra)
     folders = sorted(p.parent for p in args.dataset.glob("samples/*/*/meta.json"))
     chosen = []
     for f in folders:

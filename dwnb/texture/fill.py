@@ -38,6 +38,8 @@ _LATTICE_MIN_CM = 0.5         # shorter shifts are the fabric's own smoothness
 _MIN_CORRELATION = 0.5
 MIN_SEEN_SHARE = 0.02        # under this share seen, the photo's garment colour fills the rest
 _OUTLIER_MADS = 4.0
+PLAIN_DETAIL = 0.5              # share of a plain fabric's fine detail kept on seen texels
+_PLAIN_SMOOTH_CM = 1.0
 _MIN_EXPLAINED = 0.3          # share of the seen fabric's variance a print's motif must explain
 _MOTIF_BINS = 24
 _SEAM_FADE_CM = 4.0
@@ -354,6 +356,25 @@ def _match_seams(atlas: Atlas, img: np.ndarray, seen: np.ndarray) -> int:
 
 
 # ------------------------------------------------------------------ all of it
+def _smooth_plain(atlas: Atlas, img: np.ndarray, seen: np.ndarray, detail: float) -> None:
+    """Seen texels of each panel set to their local mean (a Gaussian of ``_PLAIN_SMOOTH_CM``
+    over the panel's seen texels only) plus ``detail`` times their difference from it."""
+    from scipy.ndimage import gaussian_filter
+
+    sigma = _PLAIN_SMOOTH_CM * atlas.texels_per_cm
+    for k in range(len(atlas.garment.panel_names)):
+        rs, cs = atlas.panel_window(k)
+        sel = seen[rs, cs] & (atlas.panel[rs, cs] == k)
+        if not sel.any():
+            continue
+        window = img[rs, cs]
+        weight = gaussian_filter(sel.astype(np.float64), sigma, mode="constant")
+        for ch in range(3):
+            local = gaussian_filter(np.where(sel, window[..., ch], 0.0), sigma, mode="constant") / np.maximum(weight,
+                                                                                                               1e-9)
+            window[..., ch] = np.where(sel, local + detail * (window[..., ch] - local), window[..., ch])
+
+
 def _plain_outliers(atlas: Atlas, img: np.ndarray, seen: np.ndarray) -> np.ndarray:
     """Seen texels of a plain fabric whose colour stands far out of their panel's (a hand,
     hair or the other garment inside the mask, a highlight): further from the panel's
@@ -385,14 +406,17 @@ def _fill_from_photo(atlas: Atlas, colour: np.ndarray, seen: np.ndarray, pixels:
 
 
 def fill(atlas: Atlas, colour: np.ndarray, seen: np.ndarray, seed: int = 0,
-         fallback: np.ndarray | None = None) -> Filled:
+         fallback: np.ndarray | None = None, plain_detail: float = PLAIN_DETAIL) -> Filled:
     """Fill the texels of ``atlas`` that ``seen`` (N, N) does not cover from those it
     does (``colour`` (N, N, 3) sRGB in [0, 1]).
 
     Where under ``MIN_SEEN_SHARE`` of the garment is seen (its drape and its mask in the
     photo hardly meet: a prediction of another shape) and ``fallback`` colours (k, 3)
     are given (the photo's pixels in the garment's mask), the unseen texels take their
-    median colour. Raises ValueError when nothing is seen and there is no fallback."""
+    median colour. On a plain fabric (no print found) the seen colours keep ``plain_detail``
+    of their detail finer than ``_PLAIN_SMOOTH_CM`` (the rest is the photo's noise, shading
+    and compression more than the cloth's). Raises ValueError when nothing is seen and
+    there is no fallback."""
     inside = atlas.inside
     seen = np.asarray(seen, bool) & inside
     if fallback is not None and len(fallback) and seen.sum() < MIN_SEEN_SHARE * inside.sum():
@@ -415,6 +439,8 @@ def fill(atlas: Atlas, colour: np.ndarray, seen: np.ndarray, seed: int = 0,
         rejected = int(outliers.sum())
         seen = seen & ~outliers
         img[outliers] = 0.0
+        if plain_detail < 1:
+            _smooth_plain(atlas, img, seen, plain_detail)
     known = seen.copy()
     names = atlas.garment.panel_names
     methods = {name: "seen" for name in names}

@@ -19,7 +19,7 @@ from dwnb.core.camera import Camera
 from dwnb.stages import DrapeResult, GarmentTexture
 from dwnb.texture.atlas import dilate, make_atlas
 from dwnb.texture.bake import bake
-from dwnb.texture.fill import fill
+from dwnb.texture.fill import PLAIN_DETAIL, fill
 from dwnb.texture.shading import SHADING_MODES
 
 __all__ = ["PhotoTexturer", "DEFAULT_TEXELS_PER_CM"]
@@ -35,11 +35,13 @@ class PhotoTexturer:
     texels_per_cm  the atlas' resolution (5: 2 mm texels)
     shading        how the photo's shading is removed: "fit", "renderer" or "none"
     seed           for the plain-fabric grain's patch choice
+    plain_detail   share of a plain fabric's fine detail kept on the seen texels (0: smoothed)
     """
 
     texels_per_cm: float = DEFAULT_TEXELS_PER_CM
     shading: str = "fit"
     seed: int = 0
+    plain_detail: float = PLAIN_DETAIL
 
     def __post_init__(self) -> None:
         if self.shading not in SHADING_MODES:
@@ -47,6 +49,8 @@ class PhotoTexturer:
         tpc = self.texels_per_cm
         if isinstance(tpc, bool) or not isinstance(tpc, (int, float)) or not 0 < tpc <= 40:
             raise ValueError(f"texels_per_cm: expected a number in (0, 40], got {tpc!r}")
+        if not 0 <= self.plain_detail <= 1:
+            raise ValueError(f"plain_detail: expected a share in [0, 1], got {self.plain_detail!r}")
 
     def __call__(self, image: np.ndarray, camera: Camera, drape: DrapeResult, index: int, mask: np.ndarray,
                  occluders: Sequence[tuple[np.ndarray, np.ndarray]] = ()) -> GarmentTexture:
@@ -63,7 +67,8 @@ class PhotoTexturer:
         others += list(occluders)
         seen = bake(atlas, image, camera, drape.garment_vertices(index), mask, others, self.shading)
         t2 = time.perf_counter()
-        filled = fill(atlas, seen.colour, seen.seen, self.seed, fallback=_mask_pixels(image, mask))
+        filled = fill(atlas, seen.colour, seen.seen, self.seed, fallback=_mask_pixels(image, mask),
+                      plain_detail=self.plain_detail)
         t3 = time.perf_counter()
         rgb = np.round(dilate(filled.image, atlas.inside, _GUTTER) * 255).astype(np.uint8)
         panels = atlas.panel_images(rgb)
