@@ -163,7 +163,7 @@ def measure_sample(folder: Path, texturer, limit_views: int | None = None) -> li
                         row[f"de_{name}"] = float(np.mean(_lab_error(tex.image[sel], truth[sel])))
                         row[f"flat_{name}"] = float(np.mean(_lab_error(np.broadcast_to(flat, (int(sel.sum()), 3)),
                                                                        truth[sel])))
-                others = [(o.vertices if False else V[q], garments[q].faces) for q in range(len(garments)) if q != i]
+                others = [(V[q], garments[q].faces) for q in range(len(garments)) if q != i]
                 if len(views) > 1 and view is views[0]:
                     nxt = views[1]
                     scene = [RenderMesh(body.vertices, body.faces)] + [RenderMesh(v, f) for v, f in others]

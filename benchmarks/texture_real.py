@@ -55,7 +55,7 @@ def _views(result) -> tuple[np.ndarray, np.ndarray]:
 def _pattern_sheet(texture, pattern) -> np.ndarray:
     """The panels with their fabric laid out as the printed pattern lays them (1 px per mm)."""
     from dwnb.pattern.layout import layout_pattern
-    from dwnb.texture.bake import erode
+    from dwnb.image import erode_mask
 
     layout = layout_pattern(pattern)
     tpc = texture.texels_per_cm
@@ -74,7 +74,7 @@ def _pattern_sheet(texture, pattern) -> np.ndarray:
         a = sub[..., 3:] / 255.0
         sheet[rs, cs] = (a * sub[..., :3] + (1 - a) * sheet[rs, cs]).astype(np.uint8)
         inside = sub[..., 3] > 0   # the outline, so that a white fabric shows on the white sheet
-        edge = inside & ~erode(inside)
+        edge = inside & ~erode_mask(inside)
         edge |= np.roll(edge, 1, 0) | np.roll(edge, 1, 1)
         view = sheet[rs, cs]
         view[edge] = (70, 70, 70)

@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
-__all__ = ["load_image", "to_png_bytes", "from_image_bytes", "srgb_to_linear", "linear_to_srgb", "MIN_SIDE", "MAX_SIDE"]
+__all__ = ["load_image", "to_png_bytes", "from_image_bytes", "srgb_to_linear", "linear_to_srgb", "erode_mask",
+           "MIN_SIDE", "MAX_SIDE"]
 
 MIN_SIDE = 64     # px: smaller images carry too little of a person to read a garment from
 MAX_SIDE = 2048   # px: larger images are downscaled (keeps every stage's cost bounded)
@@ -96,3 +97,13 @@ def linear_to_srgb(c: np.ndarray) -> np.ndarray:
     """Linear light in [0, 1] (clipped) to sRGB values in [0, 1]."""
     c = np.clip(np.asarray(c, dtype=np.float64), 0, 1)
     return np.where(c <= 0.0031308, c * 12.92, 1.055 * c ** (1 / 2.4) - 0.055)
+
+
+def erode_mask(mask: np.ndarray) -> np.ndarray:
+    """``mask`` (H, W) bool less its boundary pixels (those with a 4-neighbour outside it)."""
+    m = mask.copy()
+    m[1:] &= mask[:-1]
+    m[:-1] &= mask[1:]
+    m[:, 1:] &= mask[:, :-1]
+    m[:, :-1] &= mask[:, 1:]
+    return m

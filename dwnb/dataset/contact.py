@@ -25,6 +25,7 @@ import numpy as np
 
 from dwnb.dataset.generate import finished_samples
 from dwnb.dataset.layout import SPLITS, read_manifest
+from dwnb.image import erode_mask
 
 __all__ = ["Tile", "view_tiles", "contact_sheet", "save_contact_sheet"]
 
@@ -116,12 +117,7 @@ def _pick(root: Path, n: int, seed: int, split: str | None) -> list[Tile]:
 
 def _outline(mask: np.ndarray) -> np.ndarray:
     """(H, W) bool: the pixels of `mask` with a 4-neighbour outside it."""
-    inner = mask.copy()
-    inner[1:] &= mask[:-1]
-    inner[:-1] &= mask[1:]
-    inner[:, 1:] &= mask[:, :-1]
-    inner[:, :-1] &= mask[:, 1:]
-    return mask & ~inner
+    return mask & ~erode_mask(mask)
 
 
 def _font():

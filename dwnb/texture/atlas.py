@@ -19,6 +19,7 @@ import numpy as np
 
 from dwnb.core.camera import Camera
 from dwnb.core.render import RenderMesh, render
+from dwnb.drape.glb import vertex_normals
 from dwnb.mesh.garment import Garment, atlas_layout
 from dwnb.pattern.panel_image import PanelImage
 
@@ -71,10 +72,7 @@ class Atlas:
         F = self.garment.faces
         n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
         if smooth:
-            vn = np.zeros_like(V)
-            for c in range(3):
-                np.add.at(vn, F[:, c], n)
-            vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-30)
+            vn = vertex_normals(V, F)
             out = np.einsum("kj,kjd->kd", self.barycentrics[sel], vn[F[self.face[sel]]])
             return out / np.maximum(np.linalg.norm(out, axis=1, keepdims=True), 1e-30)
         n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)

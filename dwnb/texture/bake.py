@@ -18,6 +18,7 @@ import numpy as np
 
 from dwnb.core.camera import Camera
 from dwnb.core.proximity import ProximityScene
+from dwnb.image import erode_mask
 from dwnb.texture.atlas import Atlas
 from dwnb.texture.shading import SHADING_MODES, estimate_shading, vertex_occlusion
 
@@ -44,16 +45,6 @@ class Observation:
     shading: np.ndarray
     cosine: np.ndarray
     stats: dict
-
-
-def erode(mask: np.ndarray) -> np.ndarray:
-    """``mask`` (H, W) bool less its boundary pixels (4-neighbourhood)."""
-    m = mask.copy()
-    m[1:] &= mask[:-1]
-    m[:-1] &= mask[1:]
-    m[:, 1:] &= mask[:, :-1]
-    m[:, :-1] &= mask[:, 1:]
-    return m
 
 
 def _pyramid(image: np.ndarray) -> list[np.ndarray]:
@@ -143,7 +134,7 @@ def bake(atlas: Atlas, image: np.ndarray, camera: Camera, vertices: np.ndarray, 
     stats["unoccluded"] = int(ok.sum())
     px = np.clip(uv[:, 0], 0, w - 1).astype(np.int64)
     py = np.clip(uv[:, 1], 0, h - 1).astype(np.int64)
-    ok &= erode(m)[py, px]
+    ok &= erode_mask(m)[py, px]
     stats["in_mask"] = int(ok.sum())
 
     N = atlas.size
@@ -156,21 +147,23 @@ def bake(atlas: Atlas, image: np.ndarray, camera: Camera, vertices: np.ndarray, 
         # a texel's side in pixels as the camera sees it (foreshortened along the view)
         footprint = (0.01 / atlas.texels_per_cm) * camera.K[0, 0] / depth[sel] / np.sqrt(np.maximum(cos[sel], 0.2))
         raw = _sample(_pyramid(img), uv[sel, 0], uv[sel, 1], footprint)
+        rows, cols = np.nonzero(inside)
+        kept = np.zeros_like(inside)
+        kept[rows[sel], cols[sel]] = True   # row-major like ``sel``
         side = np.einsum("kd,kd->k", n[sel], to_eye[sel]) >= 0
         # the normals the renderer shades with: smooth, turned to the side seen, the face's
         # own where the smooth one turns away from the eye (near silhouettes)
-        smooth = atlas.texel_normals(V, smooth=True)[sel] * np.where(side, 1.0, -1.0)[:, None]
+        smooth = atlas.texel_normals(V, kept, smooth=True) * np.where(side, 1.0, -1.0)[:, None]
         geometric = n[sel] * np.where(side, 1.0, -1.0)[:, None]
         facing = np.where((np.einsum("kd,kd->k", smooth, to_eye[sel]) > 0)[:, None], smooth, geometric)
         occlusion = None
         if shading == "fit":
             ao_front, ao_back = vertex_occlusion(V, atlas.garment.faces, scene)
-            corners = atlas.garment.faces[atlas.face[inside][sel]]
-            w = atlas.barycentrics[inside][sel]
+            corners = atlas.garment.faces[atlas.face[kept]]
+            w = atlas.barycentrics[kept]
             occlusion = np.where(side, np.einsum("kj,kj->k", w, ao_front[corners]),
                                  np.einsum("kj,kj->k", w, ao_back[corners]))
         e = estimate_shading(raw, facing, camera, shading, occlusion)
-        rows, cols = np.nonzero(inside)
         colour[rows[sel], cols[sel]] = np.clip(raw / e[:, None], 0, 1)
         shade[rows[sel], cols[sel]] = e
         cosine[rows[sel], cols[sel]] = cos[sel]

@@ -21,6 +21,7 @@ import numpy as np
 from dwnb.core.camera import Camera
 from dwnb.core.proximity import ProximityScene
 from dwnb.core.render import default_lights
+from dwnb.drape.glb import vertex_normals
 
 __all__ = ["SHADING_MODES", "estimate_shading", "renderer_irradiance", "vertex_occlusion", "DEFAULT_AMBIENT"]
 
@@ -62,12 +63,7 @@ def vertex_occlusion(vertices: np.ndarray, faces: np.ndarray, scene: ProximitySc
     cast through ``scene`` (a ProximityScene of everything around), each hit within
     ``radius`` occluding by how near it is."""
     V = np.asarray(vertices, dtype=np.float64)
-    F = np.asarray(faces)
-    fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
-    vn = np.zeros_like(V)
-    for c in range(3):
-        np.add.at(vn, F[:, c], fn)
-    vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-30)
+    vn = vertex_normals(V, faces)
     # a fixed set of cosine-weighted directions about +z (a Fibonacci spiral on the disc)
     k = np.arange(rays) + 0.5
     r, phi = np.sqrt(k / rays), k * np.pi * (3 - np.sqrt(5))

@@ -16,6 +16,7 @@ from typing import Sequence
 import numpy as np
 
 from dwnb.core.camera import Camera
+from dwnb.image import erode_mask
 from dwnb.stages import DrapeResult, GarmentTexture
 from dwnb.texture.atlas import dilate, make_atlas
 from dwnb.texture.bake import bake
@@ -86,9 +87,7 @@ class PhotoTexturer:
 
 def _mask_pixels(image: np.ndarray, mask: np.ndarray, limit: int = 20000) -> np.ndarray:
     """(k, 3) colours in [0, 1] of the photo inside the mask eroded by a pixel (at most ``limit``)."""
-    from dwnb.texture.bake import erode
-
-    m = erode(np.asarray(mask, bool))
+    m = erode_mask(np.asarray(mask, bool))
     px = np.asarray(image)[m]
     if len(px) > limit:
         px = px[np.linspace(0, len(px) - 1, limit).astype(int)]
