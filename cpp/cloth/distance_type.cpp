@@ -16,6 +16,15 @@ double segment_parameter(const Vec3 &p, const Vec3 &e0, const Vec3 &e1) {
 }
 
 namespace {
+// The interior solutions are trusted only where the problem is well conditioned: the
+// angle between the triangle's edges at t0, or between the two edges, has a squared sine
+// above kSliver (an angle above 1e-6 rad). Below it the round-off in the barycentric
+// (or line) parameters is about eps / sin^2 of the result, enough to pick an interior point
+// that is not the closest or to divide by a normal that is mostly round-off; the boundary
+// then gives the distance, off by at most the sliver's width (under 1e-6 of its edges'
+// length; meshes made by dwnb have angles of at least 20 degrees).
+constexpr double kSliver = 1e-12;
+
 // Squared distance from p to segment [e0, e1] and which part realises it:
 // 0 the start, 1 the end, 2 the interior.
 double point_segment(const Vec3 &p, const Vec3 &e0, const Vec3 &e1, int &part) {
@@ -29,7 +38,7 @@ PointTriangleType point_triangle_type(const Vec3 &p, const Vec3 &t0, const Vec3 
   const Vec3 u = t1 - t0, v = t2 - t0, w = p - t0;
   const double uu = u.dot(u), uv = u.dot(v), vv = v.dot(v), wu = w.dot(u), wv = w.dot(v);
   const double det = uu * vv - uv * uv;
-  if (det > 0) {
+  if (det > kSliver * uu * vv && det > 0) {
     const double b = (vv * wu - uv * wv) / det, c = (uu * wv - uv * wu) / det;
     if (b >= 0 && c >= 0 && b + c <= 1) return PointTriangleType::P_T;
   }
@@ -53,8 +62,8 @@ EdgeEdgeType edge_edge_type(const Vec3 &ea0, const Vec3 &ea1, const Vec3 &eb0, c
   const double aa = a.dot(a), ab = a.dot(b), bb = b.dot(b), aw = a.dot(w), bw = b.dot(w);
   const double det = aa * bb - ab * ab;
   // Near-parallel lines have an ill-conditioned interior solution; their minimum is
-  // also attained on the boundary, which the loop below finds.
-  if (det > 1e-20 * aa * bb && det > 0) {
+  // then within round-off of the boundary's, which the loop below finds.
+  if (det > kSliver * aa * bb && det > 0) {
     const double s = (ab * bw - bb * aw) / det, t = (aa * bw - ab * aw) / det;
     if (s >= 0 && s <= 1 && t >= 0 && t <= 1) return EdgeEdgeType::EA_EB;
   }
@@ -82,7 +91,7 @@ double point_triangle_squared_distance(const Vec3 &p, const Vec3 &t0, const Vec3
   const Vec3 u = t1 - t0, v = t2 - t0, w = p - t0;
   const double uu = u.dot(u), uv = u.dot(v), vv = v.dot(v), wu = w.dot(u), wv = w.dot(v);
   const double det = uu * vv - uv * uv;
-  if (det > 0) {
+  if (det > kSliver * uu * vv && det > 0) {
     const double b = (vv * wu - uv * wv) / det, c = (uu * wv - uv * wu) / det;
     if (b >= 0 && c >= 0 && b + c <= 1) return (w - b * u - c * v).squaredNorm();
   }
@@ -94,7 +103,7 @@ double edge_edge_squared_distance(const Vec3 &ea0, const Vec3 &ea1, const Vec3 &
   const Vec3 a = ea1 - ea0, b = eb1 - eb0, w = ea0 - eb0;
   const double aa = a.dot(a), ab = a.dot(b), bb = b.dot(b), aw = a.dot(w), bw = b.dot(w);
   const double det = aa * bb - ab * ab;
-  if (det > 1e-20 * aa * bb && det > 0) {
+  if (det > kSliver * aa * bb && det > 0) {
     const double s = (ab * bw - bb * aw) / det, t = (aa * bw - ab * aw) / det;
     if (s >= 0 && s <= 1 && t >= 0 && t <= 1) return (w + s * a - t * b).squaredNorm();
   }
