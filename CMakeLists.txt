@@ -8,6 +8,15 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# `make sanitize` (docs/reliability.md, Sanitizers): every C++ file here and nanobind's
+# own compiled with AddressSanitizer and UndefinedBehaviorSanitizer, into a separate build
+# folder; Python loads the module with libasan preloaded. Off for every other build.
+option(DWNB_SANITIZE "Build with -fsanitize=address,undefined (make sanitize)" OFF)
+if(DWNB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Python 3.10 COMPONENTS Interpreter Development.Module REQUIRED)
 execute_process(
   COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
@@ -50,6 +59,11 @@ target_link_libraries(_core PRIVATE dwnb_cpp)
 # Built into <build>/dwnb/, the layout stubgen imports it from (as dwnb._core, below).
 set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/dwnb)
 install(TARGETS _core LIBRARY DESTINATION dwnb)
+# The sanitized build stops here: it has no stubs (the plain Python that stubgen runs
+# under cannot load an ASan module); `make sanitize` never installs it.
+if(DWNB_SANITIZE)
+  return()
+endif()
 
 # Type stubs of dwnb._core, generated from the built module at build time by nanobind's
 # stubgen and installed next to it. Its submodules (cloth, cloth.testing) make them a

@@ -20,7 +20,7 @@ DATA_SEED ?= 0
 DATA_WORKERS ?= 1
 DATA_RAY ?=
 
-.PHONY: all sysdeps venv install build test typecheck demo bench clean data model segmenter
+.PHONY: all sysdeps venv install build test typecheck demo bench clean data model segmenter sanitize
 
 all: install
 
@@ -68,8 +68,28 @@ browser:
 test: install browser
 	# the type checker over dwnb/ (configuration: pyproject.toml [tool.mypy])
 	$(PY) -m mypy
-	$(PY) -m pytest -q $(PYTEST_ARGS)
-	$(PY) -m pytest -q --nbmake --nbmake-timeout=900 notebooks
+	@# The notebooks (nbmake, each in a real kernel) run beside the suite: both are mostly
+	@# one thread, and this machine has two cores. Their log is printed once both are done.
+	@mkdir -p build; rm -f build/nbmake.log build/nbmake.rc; \
+	( $(PY) -m pytest -q -p no:cacheprovider --nbmake --nbmake-timeout=900 notebooks > build/nbmake.log 2>&1; \
+	  echo $$? > build/nbmake.rc ) & \
+	echo "$(PY) -m pytest -q $(PYTEST_ARGS)  (the notebooks run beside it)"; \
+	$(PY) -m pytest -q $(PYTEST_ARGS); suite=$$?; wait; \
+	echo "notebooks: $(PY) -m pytest -q --nbmake --nbmake-timeout=900 notebooks"; cat build/nbmake.log; \
+	nb=$$(cat build/nbmake.rc); [ $$suite -eq 0 ] && [ $$nb -eq 0 ]
+
+# AddressSanitizer + UndefinedBehaviorSanitizer (docs/reliability.md, Sanitizers): dwnb._core
+# built with -DDWNB_SANITIZE=ON into $(SANITIZE_BUILD)/ (the editable install is left alone),
+# then the C++-facing tests against it with libasan preloaded (tests/sanitize.py). Too long
+# for `make test`: run it before each submission.
+SANITIZE_BUILD := build-sanitize
+SANITIZE_JOBS ?= 2
+SANITIZE_TESTS ?= tests/core tests/mesh
+sanitize: sysdeps $(VENV)/.deps
+	nice -n 5 cmake -S . -B $(SANITIZE_BUILD) -DDWNB_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DPython_EXECUTABLE=$(abspath $(PY))
+	nice -n 5 cmake --build $(SANITIZE_BUILD) -j $(SANITIZE_JOBS)
+	nice -n 5 $(PY) tests/sanitize.py $(SANITIZE_BUILD) -q $(SANITIZE_TESTS) $(PYTEST_ARGS)
 
 # The default training set: DATA_N designs of each of the 12 classes (125: 1,500 designs,
 # about 30,000 photos), from DATA_SEED, resumable (run it again to go on), on DATA_WORKERS
@@ -120,4 +140,4 @@ bench: install
 	$(PY) benchmarks/mesh_vs_triangle.py
 
 clean:
-	rm -rf build $(VENV) out
+	rm -rf build $(SANITIZE_BUILD) $(VENV) out

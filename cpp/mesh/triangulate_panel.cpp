@@ -94,6 +94,11 @@ PanelMesh triangulate_panel(const double *boundary, std::size_t n, double max_ed
   std::size_t steps = 0;
   for (int round = 0;; ++round) {
     Mesher mesher(cdt, criteria);
+    // Delaunay_mesher_no_edge_refinement_2's constructor leaves its seeds' mark
+    // uninitialised and init() reads it (UBSan: "load of value 56, which is not a valid
+    // value for type 'bool'"); with no seeds the value is not used, but the read is
+    // undefined: clear_seeds() sets it.
+    mesher.clear_seeds();
     mesher.init(false);  // no seeds: the region enclosed by the constraints is the domain
     // step_by_step_refine_mesh() returns false at the first rejected refinement point;
     // that is not the end of the work: run until the queue of bad faces is empty.
