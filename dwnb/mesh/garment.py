@@ -19,8 +19,17 @@ from dwnb.pattern import Pattern, PatternError
 from dwnb.mesh.sampling import edge_fractions
 from dwnb.units import CM
 
-__all__ = ["Garment", "MeshQuality", "atlas_layout", "mesh_pattern", "triangle_angles"]
+__all__ = ["Garment", "MeshQuality", "atlas_layout", "mesh_pattern", "triangle_angles", "MAX_MESH_VERTICES",
+           "mesh_size_estimate"]
 
+# The most vertices one garment mesh may have (about 300 MB for CGAL while it
+# meshes; a shirt at the default 1 cm has 17,000). Checked before meshing from the
+# panels' areas and outlines (mesh_size_estimate), then enforced while meshing.
+MAX_MESH_VERTICES = 1_000_000
+# An equilateral triangle of side h has area sqrt(3)/4 h^2 and a large triangulation
+# has about half as many vertices as triangles: a panel of area A meshed with edges
+# at most h has at least A / (sqrt(3)/2 h^2) vertices (the measured ones have ~2.3x).
+_VERTICES_PER_AREA = 2.0 / math.sqrt(3.0)
 
 
 @dataclass(frozen=True)
@@ -176,6 +185,10 @@ def mesh_pattern(pattern: Pattern, max_edge: float = 1.0, min_angle: float = 20.
     if not (isinstance(min_angle, (int, float)) and 0 < min_angle <= 30):
         raise ValueError(f"min_angle: must be in (0, 30] degrees, got {min_angle!r}")
     pattern.validate()
+    at_least = mesh_size_estimate(pattern, max_edge)
+    if at_least > MAX_MESH_VERTICES:
+        raise PatternError(f"meshing at max_edge {max_edge:g} cm would make at least {at_least:,} vertices, the "
+                           f"limit is {MAX_MESH_VERTICES:,} (dwnb.mesh.garment.MAX_MESH_VERTICES): use a larger max_edge")
     fractions = edge_fractions(pattern, max_edge)
 
     vertices, faces, uv, face_panel, vertex_panel = [], [], [], [], []
@@ -193,10 +206,20 @@ def mesh_pattern(pattern: Pattern, max_edge: float = 1.0, min_angle: float = 20.
             parts.append(panel.sample_edge_at(i, fractions[(name, i)])[:-1])
         boundary = np.ascontiguousarray(np.concatenate(parts))
         nb = len(boundary)
+        budget = MAX_MESH_VERTICES - offset
         try:
-            v2, f = _core.triangulate_panel(boundary, float(max_edge), float(min_angle))
+            v2, f = _core.triangulate_panel(boundary, float(max_edge), float(min_angle), max_vertices=max(budget, nb))
         except ValueError as exc:
             raise PatternError(f"cannot be meshed: {exc}", name) from None
+        except RuntimeError as exc:  # the vertex cap, or refinement that does not settle
+            if "vertices" in str(exc) and "more than" in str(exc):
+                raise PatternError(f"meshing at max_edge {max_edge:g} cm makes more than {MAX_MESH_VERTICES:,} "
+                                   f"vertices in all, the limit (dwnb.mesh.garment.MAX_MESH_VERTICES): use a larger "
+                                   f"max_edge", name) from None
+            raise PatternError(f"cannot be meshed: {exc}", name) from None
+        if len(v2) + offset > MAX_MESH_VERTICES:
+            raise PatternError(f"meshing at max_edge {max_edge:g} cm makes more than {MAX_MESH_VERTICES:,} vertices "
+                               f"in all, the limit (dwnb.mesh.garment.MAX_MESH_VERTICES): use a larger max_edge", name)
         if panel.signed_area() < 0:
             f = f[:, ::-1]  # clockwise outline: its front is the 2D back side
         for i, s in enumerate(starts):
@@ -228,6 +251,18 @@ def mesh_pattern(pattern: Pattern, max_edge: float = 1.0, min_angle: float = 20.
     return Garment(pattern, np.concatenate(vertices), np.concatenate(faces).astype(np.int64), np.concatenate(uv),
                    np.concatenate(face_panel), np.concatenate(vertex_panel), stitch_pairs.astype(np.int64),
                    stitch_of_pair, edge_vertices, float(max_edge), float(min_angle))
+
+
+def mesh_size_estimate(pattern: Pattern, max_edge: float) -> int:
+    """A lower bound on the vertices of ``pattern`` meshed at ``max_edge`` cm: the
+    interior that triangles of side at most max_edge need to cover the panels' area,
+    plus the outline samples (spacing at most max_edge / 2). Cheap: the outlines are
+    sampled at 1 cm whatever max_edge is."""
+    total = 0.0
+    for panel in pattern.panels.values():
+        outline = float(np.sum(panel.edge_lengths()))
+        total += _VERTICES_PER_AREA * panel.area(spacing=1.0) / max_edge**2 + 2.0 * outline / max_edge
+    return int(min(total, 2.0**62))
 
 
 def _sharp_corners(garment: Garment, angle: float) -> np.ndarray:

@@ -58,16 +58,28 @@ def edge_fractions(pattern: Pattern, max_edge: float) -> dict[tuple[str, int], n
         pair = [(ref.panel, e.start), (ref.panel, e.end)]
         return pair[::-1] if reverse else pair
 
-    for _ in range(len(pattern.stitches) + 1):
-        changed = False
-        for s in pattern.stitches:
-            for ca, cb in zip(ends(s.a, False), ends(s.b, not s.right_wrong)):
-                m = min(corner[ca], corner[cb])
-                if corner[ca] != m or corner[cb] != m:
-                    corner[ca] = corner[cb] = m
-                    changed = True
-        if not changed:
-            break
+    # Every corner takes the smallest spacing over the corners sewn to it, directly or
+    # through a chain of stitches (union-find: linear in the stitches, not quadratic).
+    parent: dict[tuple[str, int], tuple[str, int]] = {}
+
+    def root(c):
+        parent.setdefault(c, c)
+        while parent[c] != c:
+            parent[c] = parent[parent[c]]
+            c = parent[c]
+        return c
+
+    for s in pattern.stitches:
+        for ca, cb in zip(ends(s.a, False), ends(s.b, not s.right_wrong)):
+            ra, rb = root(ca), root(cb)
+            if ra != rb:
+                parent[ra] = rb
+    smallest: dict[tuple[str, int], float] = {}
+    for c in parent:
+        r = root(c)
+        smallest[r] = min(smallest.get(r, spacing), corner[c])
+    for c in parent:
+        corner[c] = smallest[root(c)]
 
     out: dict[tuple[str, int], np.ndarray] = {}
     for s in pattern.stitches:

@@ -33,7 +33,9 @@ import numpy as np
 
 from dwnb.pattern._output import output_path
 from dwnb.pattern.curves import CircleArc, CubicBezier, QuadraticBezier, Straight
+from dwnb.pattern.errors import PatternError
 from dwnb.pattern.layout import Layout, PlacedPanel, layout_pattern
+from dwnb.pattern.limits import MAX_PDF_PAGES
 from dwnb.pattern.marks import (ALLOWANCE_COLOUR, EDGE_ID_COLOUR, EDGE_ID_HEIGHT, LINE_WIDTH, NAME_HEIGHT,
                                 NOTCH_LENGTH, OUTLINE_COLOUR, STITCH_LABEL_HEIGHT, STITCH_LABEL_INSET,
                                 STITCH_LINE_WIDTH, edge_anchors, fit_label, panel_centre, stitch_colour,
@@ -466,10 +468,15 @@ def _save(pdf, fig) -> None:
 def layout_to_pdf(layout: Layout, paper: str = "A4", margin: float = 1.0, overlap: float = 1.0,
                   show_edge_ids: bool = True, *, textures: Mapping[str, PanelImage] | None = None) -> bytes:
     """The PDF file (bytes): a cover page and one page per tile, 1:1. ``textures``
-    (panel name -> PanelImage) draws those panels' fabric under their outlines."""
+    (panel name -> PanelImage) draws those panels' fabric under their outlines.
+    PatternError when that is more than MAX_PDF_PAGES pages (dwnb.pattern.limits)."""
     from matplotlib.backends.backend_pdf import PdfPages
 
     rows, cols = tile_grid(layout, paper, margin, overlap)
+    if rows * cols + 1 > MAX_PDF_PAGES:
+        raise PatternError(f"the laid-out pattern is {layout.width / 100:.3g} x {layout.height / 100:.3g} m: "
+                           f"{rows * cols + 1} {paper} pages, the limit is {MAX_PDF_PAGES} "
+                           f"(dwnb.pattern.limits.MAX_PDF_PAGES)")
     sheet_marks = _sheet_marks(layout, show_edge_ids, textures)
     out = io.BytesIO()
     # no CreationDate: the same pattern writes the same bytes

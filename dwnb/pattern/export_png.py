@@ -5,7 +5,8 @@ sheet at ``dpi`` pixels per inch (``dpi / 2.54`` pixels per cm), white
 background, the same colours and marks, text in Pillow's default font. The dpi
 is written into the PNG (its pHYs chunk), so an image viewer or printer that
 honours it prints the panels at their real size. By default the dpi is chosen
-so that the picture is about ``DEFAULT_WIDTH_PX`` pixels wide.
+so that the picture is about ``DEFAULT_WIDTH_PX`` pixels wide (and at most ten times
+as tall).
 """
 from __future__ import annotations
 
@@ -26,6 +27,8 @@ from dwnb.pattern.stitch import EdgeRef
 __all__ = ["save_png", "layout_to_image", "default_dpi", "DEFAULT_WIDTH_PX"]
 
 DEFAULT_WIDTH_PX = 1500
+# The default picture is at most this many times DEFAULT_WIDTH_PX tall (15,000 px, 68 MB as RGB).
+DEFAULT_HEIGHT_RATIO = 10
 # Dash pattern of the seam allowance (cm on, cm off), as in the SVG.
 _DASH = (0.6, 0.3)
 # Smallest text Pillow's default font stays legible at (px).
@@ -35,8 +38,10 @@ _MAX_SIDE_PX = 100_000
 
 
 def default_dpi(layout: Layout, width_px: int = DEFAULT_WIDTH_PX) -> float:
-    """The dpi at which the layout's sheet is ``width_px`` pixels wide."""
-    return width_px * 2.54 / layout.width
+    """The dpi at which the layout's sheet is ``width_px`` pixels wide, or lower where
+    that would make it more than ``DEFAULT_HEIGHT_RATIO`` times as tall (a sheet of one
+    narrow, tall panel: at 1500 px wide it could be millions of pixels tall)."""
+    return min(width_px * 2.54 / layout.width, DEFAULT_HEIGHT_RATIO * width_px * 2.54 / layout.height)
 
 
 class _Raster:

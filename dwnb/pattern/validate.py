@@ -10,6 +10,7 @@ import numpy as np
 
 from dwnb.pattern.curves import CircleArc, CubicBezier, QuadraticBezier
 from dwnb.pattern.errors import PatternError
+from dwnb.pattern.limits import MAX_COORDINATE_CM, MAX_EDGES_PER_PANEL, MAX_OUTLINE_CM, MAX_PANELS
 from dwnb.pattern.panel import Panel
 
 if TYPE_CHECKING:
@@ -18,6 +19,9 @@ if TYPE_CHECKING:
 __all__ = ["find_problems", "outline_self_intersections"]
 
 _ZERO_LENGTH = 1e-9  # cm
+# The most outline samples the crossing test takes before it samples more coarsely
+# (an outline over 20 m at the default 0.5 cm; the shipped ones are at most 4.3 m).
+_MAX_CROSSING_SAMPLES = 4000
 
 
 def _finite(values) -> bool:
@@ -44,6 +48,9 @@ def _panel_problems(panel: Panel) -> list[PatternError]:
         out.append(PatternError(f"rotation is not finite: {panel.rotation.tolist()}", name))
     if not _finite(panel.translation):
         out.append(PatternError(f"translation is not finite: {panel.translation.tolist()}", name))
+    too_large = _size_problems(panel)
+    if too_large:
+        return out + too_large
     n = len(panel.edges)
     if n < 2:
         out.append(PatternError(f"an outline needs at least 2 edges, got {n}", name))
@@ -77,6 +84,11 @@ def _panel_problems(panel: Panel) -> list[PatternError]:
                     name, i))
     if out:
         return out
+    with np.errstate(over="ignore", invalid="ignore"):
+        outline = float(np.sum(panel.edge_lengths()))
+    if not outline <= MAX_OUTLINE_CM:
+        out.append(PatternError(f"the outline is {outline:.6g} cm long, the limit is {MAX_OUTLINE_CM:g} cm", name))
+        return out
     crossings = outline_self_intersections(panel)
     if crossings:
         i, j = crossings[0]
@@ -87,11 +99,38 @@ def _panel_problems(panel: Panel) -> list[PatternError]:
     return out
 
 
+def _size_problems(panel: Panel) -> list[PatternError]:
+    """The panel's coordinates, translation, circle radii and edge count over the limits
+    (dwnb.pattern.limits), checked before anything is sampled."""
+    out: list[PatternError] = []
+    name = panel.name
+    if len(panel.edges) > MAX_EDGES_PER_PANEL:
+        out.append(PatternError(f"{len(panel.edges)} edges, the limit is {MAX_EDGES_PER_PANEL}", name))
+    if len(panel.vertices):
+        far = np.abs(panel.vertices).max(axis=1)
+        for i in np.nonzero(np.isfinite(far) & (far > MAX_COORDINATE_CM))[0][:3]:
+            out.append(PatternError(f"vertex {int(i)} is {far[i]:.6g} cm from the panel's origin, the limit is "
+                                    f"{MAX_COORDINATE_CM:g} cm", name))
+    if np.isfinite(panel.translation).all() and np.abs(panel.translation).max() > MAX_COORDINATE_CM:
+        out.append(PatternError(f"translation {panel.translation.tolist()} is over the limit of "
+                                f"{MAX_COORDINATE_CM:g} cm", name))
+    for i, e in enumerate(panel.edges):
+        if isinstance(e.curve, CircleArc) and math.isfinite(e.curve.radius) and abs(e.curve.radius) > MAX_COORDINATE_CM:
+            out.append(PatternError(f"circle radius {e.curve.radius:.6g} cm is over the limit of "
+                                    f"{MAX_COORDINATE_CM:g} cm", name, i))
+    return out
+
+
 def outline_self_intersections(panel: Panel, spacing: float = 0.5) -> list[tuple[int, int]]:
-    """Pairs (i, j), i <= j, of edges whose sampled outline segments cross."""
+    """Pairs (i, j), i <= j, of edges whose sampled outline segments cross. The outline
+    is sampled every ``spacing`` cm, coarser on an outline so long that this would take
+    more than _MAX_CROSSING_SAMPLES points (the test is quadratic in them: a 100 m
+    outline at 0.5 cm took seconds, 128 such panels minutes)."""
+    lengths = [panel.edge_length(i) for i in range(len(panel.edges))]
+    spacing = max(spacing, float(sum(lengths)) / _MAX_CROSSING_SAMPLES)
     pts, owner = [], []
     for i in range(len(panel.edges)):
-        length = panel.edge_length(i)
+        length = lengths[i]
         curved = type(panel.edges[i].curve).__name__ != "Straight"
         n = max(16 if curved else 1, math.ceil(length / spacing))
         n = min(n, 2000)
@@ -137,6 +176,8 @@ def outline_self_intersections(panel: Panel, spacing: float = 0.5) -> list[tuple
 
 def find_problems(pattern: Pattern) -> list[PatternError]:
     out: list[PatternError] = []
+    if len(pattern.panels) > MAX_PANELS:
+        out.append(PatternError(f"{len(pattern.panels)} panels, the limit is {MAX_PANELS}"))
     for panel in pattern.panels.values():
         out.extend(_panel_problems(panel))
     used: dict[tuple[str, int], int] = {}

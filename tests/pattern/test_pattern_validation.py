@@ -48,6 +48,25 @@ def test_self_intersecting_outline():
     assert msgs == ["panel 'bow', edge 0: self-intersecting outline (edge 0 crosses edge 2)"]
 
 
+def test_a_very_long_outline_is_sampled_coarsely_and_still_checked():
+    """A 90 m bow tie (within MAX_OUTLINE_CM) is sampled at most _MAX_CROSSING_SAMPLES
+    times around, not every 0.5 cm (36,000 points, a quadratic test), and its crossing
+    is still found; a 90 m rectangle has none."""
+    from dwnb.pattern.validate import _MAX_CROSSING_SAMPLES, outline_self_intersections
+
+    def panel_of(vertices):
+        data = {"pattern": {"panels": {"p": {"vertices": vertices,
+                "edges": [{"endpoints": [i, (i + 1) % 4]} for i in range(4)],
+                "translation": [0, 0, 0], "rotation": [0, 0, 0]}}, "stitches": []}}
+        return pattern_from_dict(data).panels["p"]
+
+    bow = panel_of([[0, 0], [3000, 1500], [3000, 0], [0, 1500]])
+    rect = panel_of([[0, 0], [3000, 0], [3000, 1500], [0, 1500]])
+    assert _MAX_CROSSING_SAMPLES * 0.5 < 9000
+    assert outline_self_intersections(bow) == [(0, 2)]
+    assert outline_self_intersections(rect) == []
+
+
 def test_curved_edge_crossing_the_outline():
     data = {"pattern": {"panels": {"p": {
         "vertices": [[0, 0], [10, 0], [10, 10], [0, 10]],
