@@ -23,6 +23,7 @@ import numpy as np
 from dwnb.body import Body, Pose, Shape
 from dwnb.body.smplx_model import SmplxShape
 from dwnb.core.cloth import StepFailed
+from dwnb.drape.config import DrapeError
 
 if TYPE_CHECKING:
     from dwnb.drape.run import DrapeRun
@@ -70,8 +71,11 @@ def follow_path(run: DrapeRun, path: PosePath, n_steps: int, stage: str, goal: s
         try:
             _advance(run, path, (k - 1) / n_steps, k / n_steps, 0)
         except Exception as exc:
-            if not (run.config.allow_partial_pose and _solver_could_not_step(exc)):
+            if not _solver_could_not_step(exc):
                 raise
+            if not run.config.allow_partial_pose:
+                raise DrapeError(f"{stage}: the solver could not take step {k}/{n_steps} toward {goal}, not even as "
+                                 f"{2 ** run.config.max_pose_split} parts (max_pose_split): {exc}") from exc
             # the state after the last completed step goes with that step's body
             run.notes.append(f"stopped {k - 1}/{n_steps} of the way to {goal}: {exc}")
             return False
@@ -149,8 +153,10 @@ def settle(run: DrapeRun) -> None:
             try:
                 figures = run.solver.step()
             except Exception as exc:
-                if not (config.allow_partial_pose and _solver_could_not_step(exc)):
+                if not _solver_could_not_step(exc):
                     raise
+                if not config.allow_partial_pose:
+                    raise DrapeError(f"settling: the solver could not take settle step {k}: {exc}") from exc
                 run.notes.append(f"settling stopped after {k - 1} steps: {exc}")
                 figures = None
                 break

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dwnb.core.cloth import ClothSolver
+from dwnb.core.cloth import ClothSolver, StepFailed
 from dwnb.drape.config import DrapeError
 from dwnb.drape.run import intersects
 from dwnb.mesh.topology import weld_map
@@ -88,7 +88,12 @@ def _close_seams(run: DrapeRun, solver: ClothSolver, g, sl: slice) -> None:
     config = run.config
     history = []
     for step in range(config.max_sew_steps):
-        figures = solver.step()
+        try:
+            figures = solver.step()
+        except StepFailed as exc:  # the solver is left as it was; the seams are not closed
+            raise DrapeError(f"sewing {g.pattern.name!r}: the solver could not take sewing step {step + 1} "
+                             f"(largest stitch gap {_stitch_gap(solver.positions, g.stitch_pairs) * 1000:.1f} mm): "
+                             f"{exc}") from exc
         x = solver.positions
         run.record(figures, np.concatenate([run.x[:sl.start], x, run.x[sl.stop:]]))
         run.tick("sew", step + 1, config.max_sew_steps)

@@ -183,3 +183,19 @@ def test_cli_writes_garment_body_and_report(tmp_path):
         assert (tmp_path / name).stat().st_size > 0
     report = json.loads((tmp_path / "report.json").read_text())
     assert report["intersecting_pairs"] == 0
+
+
+def test_a_step_the_solver_cannot_take_is_a_drape_error_naming_the_stage():
+    """The solver giving up on a step (StepFailed: an iteration cap) is the drape's
+    DrapeError, never the solver's exception leaking out (found by the random-drape
+    campaign: a hooded jacket's sewing step hit max_newton_iterations)."""
+    import dataclasses
+
+    from dwnb.core.cloth import SolverSettings
+    from dwnb.drape import DrapeError
+
+    garment = mesh_pattern(load_pattern(SKIRT), max_edge=8.0)
+    config = DrapeConfig(settings=dataclasses.replace(SolverSettings(), max_newton_iterations=1))
+    with pytest.raises(DrapeError, match=r"sewing 'skirt_2_panels': the solver could not take sewing step 1 .*"
+                                         r"Newton did not converge in 1 iterations"):
+        drape(garment, pose=None, config=config)
