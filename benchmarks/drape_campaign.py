@@ -126,9 +126,10 @@ def _design(case: Case):
     return design
 
 
-def _drape_sized(pattern, shape, t_body, config, max_edge: float, row: dict):
+def _drape_sized(pattern, shape, t_body, config, max_edge: float, row: dict, first: int = 0):
     """The dataset's sizing: the design scaled by girth, its waistbands fitted, one size
-    up at a time (SIZE_UPS) while the T-pose drape fails; the last failure is raised."""
+    up at a time (SIZE_UPS, from SIZE_UPS[first]) while the T-pose drape fails; the last
+    failure is raised. Returns (the T-pose drape, the index of its size in SIZE_UPS)."""
     from dwnb.dataset.draped import SIZE_UPS, _fit_scale
     from dwnb.drape import DrapeError, drape, fit_waistbands
     from dwnb.mesh.garment import mesh_pattern
@@ -136,8 +137,9 @@ def _drape_sized(pattern, shape, t_body, config, max_edge: float, row: dict):
 
     base = _fit_scale(shape, kind_of_class(row["class"]))
     row["girth_scale"] = round(base, 5)
-    row["size_attempts"] = []
-    for up in SIZE_UPS:
+    row.setdefault("size_attempts", [])
+    for i in range(first, len(SIZE_UPS)):
+        up = SIZE_UPS[i]
         q = pattern.scaled(base * up) if abs(base * up - 1) > 1e-9 else pattern.copy()
         q.name = pattern.name
         q, band = fit_waistbands(q, t_body)
@@ -145,12 +147,36 @@ def _drape_sized(pattern, shape, t_body, config, max_edge: float, row: dict):
         garment = mesh_pattern(q, max_edge=max_edge)
         row.update(size_up=up, waistband_factor=round(band, 5), vertices=garment.num_vertices)
         try:
-            return drape(garment, body=t_body, pose=None, config=config, progress=_ProgressLog())
+            return drape(garment, body=t_body, pose=None, config=config, progress=_ProgressLog()), i
         except DrapeError as exc:
             row["size_attempts"].append(f"x{up:g}: {str(exc)[:300]}")
-            if up == SIZE_UPS[-1]:
+            if i == len(SIZE_UPS) - 1:
                 raise
     raise AssertionError("unreachable")
+
+
+def _drape_and_repose(pattern, shape, pose: str, config, max_edge: float, row: dict):
+    """The T-pose drape (``_drape_sized``) carried into ``pose``; a design the body cannot
+    carry into the pose (reason "pose blocked": held at its strain limit, too tight to
+    move in) is draped one size up and tried again, as one that cannot be sewn on is.
+    Returns (the T-pose drape, the posed drape); the last failure is raised."""
+    from dwnb.body import make_body, named_pose
+    from dwnb.dataset.draped import SIZE_UPS
+    from dwnb.drape import DrapeError, repose
+
+    t_body = make_body(shape, named_pose("t_pose"))
+    first = 0
+    while True:
+        row["stage"] = "tpose"
+        draped, i = _drape_sized(pattern, shape, t_body, config, max_edge, row, first)
+        row["stage"] = "repose"
+        try:
+            return draped, repose(draped, pose, config=config, progress=_ProgressLog())
+        except DrapeError as exc:
+            if reason_of(exc) != "pose blocked (kinematic stages)" or i == len(SIZE_UPS) - 1:
+                raise
+            row.setdefault("pose_size_ups", []).append(f"x{SIZE_UPS[i]:g}: {str(exc)[:300]}")
+            first = i + 1
 
 
 def _write_obj(path: Path, V: np.ndarray, F: np.ndarray) -> None:
@@ -274,8 +300,8 @@ def run_case(case: Case, folder: Path, max_edge: float) -> dict:
     """One drape: the design sized and sewn in the T-pose, carried into the case's pose
     (``repose``), its meshes written and certified. Returns the results row; failures
     are caught into it (outcome "error" for a DrapeError, "bug" for anything else)."""
-    from dwnb.body import Shape, make_body, named_pose
-    from dwnb.drape import DrapeError, repose
+    from dwnb.body import Shape
+    from dwnb.drape import DrapeError
 
     folder.mkdir(parents=True, exist_ok=True)
     row: dict[str, Any] = {"index": case.index, "seed": case.seed, "class": case.garment_class,
@@ -288,15 +314,14 @@ def run_case(case: Case, folder: Path, max_edge: float) -> dict:
         row["design_values"] = design.values
         config = _config(max_edge)
         shape = Shape(**case.shape)
-        stage = "tpose"
-        draped = _drape_sized(design.pattern, shape, make_body(shape, named_pose("t_pose")), config, max_edge, row)
+        stage = "drape"
+        draped, posed = _drape_and_repose(design.pattern, shape, case.pose, config, max_edge, row)
         row["tpose"] = _report(draped.report)
-        stage = "repose"
-        posed = repose(draped, case.pose, config=config, progress=_ProgressLog())
         row["repose"] = _report(posed.report)
         row["newton_iterations"] = draped.report.newton_iterations + posed.report.newton_iterations
         row["min_distance"] = min(draped.report.min_distance, posed.report.min_distance)
         stage = "certify"
+        row.pop("stage", None)
         write_meshes(folder, posed)
         row.update(certify(folder))
         row["outcome"] = "ok"
@@ -305,7 +330,7 @@ def run_case(case: Case, folder: Path, max_edge: float) -> dict:
                        error=f"the garment intersects ({posed.report.intersecting_pairs} pairs)")
     except Exception as exc:  # noqa: BLE001 - every failure is the campaign's data
         row.update(outcome="error" if isinstance(exc, DrapeError) else "bug", reason=reason_of(exc),
-                   error=f"{type(exc).__name__}: {str(exc)[:500]}", stage=stage)
+                   error=f"{type(exc).__name__}: {str(exc)[:500]}", stage=row.get("stage", stage))
         if not isinstance(exc, DrapeError):
             row["traceback"] = traceback.format_exc()[-2000:]
     row["seconds"] = round(time.perf_counter() - t0, 2)

@@ -391,6 +391,8 @@ void define_solver(nb::module_ &m) {
       .def_prop_ro("kappa", &ClothSolver::kappa)
       .def_prop_rw("newton_tolerance", &ClothSolver::newton_tolerance, &ClothSolver::set_newton_tolerance,
                    "m/s, the Newton tolerance of the steps from now on")
+      .def_prop_rw("friction", &ClothSolver::friction, &ClothSolver::set_friction,
+                   "the Coulomb coefficient of the steps from now on (0: off)")
       .def("current_min_distance", [](ClothSolver &s) {
         nb::gil_scoped_release release;
         return s.current_min_distance();

@@ -163,6 +163,10 @@ class ClothSolver {
   // intermediate steps (sewing, a pose path) and restore it for the final settle.
   double newton_tolerance() const { return settings_.newton_tolerance; }
   void set_newton_tolerance(double tolerance);
+  // The Coulomb coefficient of the steps from now on (>= 0; 0 turns friction off): the
+  // drape retries a pose step that friction holds at the strain limit without it.
+  double friction() const { return material_.friction; }
+  void set_friction(double mu);
 
   // The largest alpha in [0, 1] such that moving cloth by alpha dx_cloth (#V by 3) and
   // obstacles by alpha dx_obstacles (#O by 3, may be null) keeps every pair farther than

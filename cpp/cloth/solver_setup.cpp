@@ -274,6 +274,11 @@ void ClothSolver::set_newton_tolerance(double tolerance) {
   settings_.newton_tolerance = tolerance;
 }
 
+void ClothSolver::set_friction(double mu) {
+  if (!(mu >= 0) || !std::isfinite(mu)) bad("friction: expected a finite number >= 0, got " + std::to_string(mu));
+  material_.friction = mu;
+}
+
 std::vector<double> ClothSolver::positions() const { return {X_.begin(), X_.begin() + 3 * n_}; }
 std::vector<double> ClothSolver::velocities() const { return V_; }
 std::vector<double> ClothSolver::obstacle_positions() const { return {X_.begin() + 3 * n_, X_.end()}; }

@@ -383,6 +383,17 @@ class ClothSolver:
     def newton_tolerance(self, value: float) -> None:
         self._core.newton_tolerance = float(value)
 
+    @property
+    def friction(self) -> float:
+        """The Coulomb coefficient of the steps from now on (``material.friction`` at first;
+        0 turns friction off): ``dwnb.drape`` retries a pose step without it where friction
+        holds the garment at its strain limit against the moving body."""
+        return float(self._core.friction)
+
+    @friction.setter
+    def friction(self, value: float) -> None:
+        self._core.friction = float(value)
+
     def set_state(self, positions: ArrayLike, velocities: ArrayLike | None = None) -> None:
         self._core.set_state(_points(positions, "positions"), None if velocities is None else _points(velocities, "velocities"))
 

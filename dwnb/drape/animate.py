@@ -240,6 +240,8 @@ def _simulate_cycle(run: DrapeRun, path: _FramePath, n: int, check: BodyCheck, d
     completed = follow_path(run, path, n, "gait", "the end of the gait cycle", on_step)
     if run.pose_splits:
         run.notes.append(f"{run.pose_splits} gait steps were taken as two half steps")
+    if run.frictionless_steps:
+        run.notes.append(f"{run.frictionless_steps} gait steps were taken without friction")
     per_frame = [run.figures[a:b] for a, b in zip(figures_at[:-1], figures_at[1:])]
     X = run.sewn.expand(run.solver.positions)
     o = run.outfit

@@ -38,6 +38,9 @@ class DrapeConfig:
                    the way to the target pose (the notes say how far), instead of an error
     max_pose_split a pose step the solver cannot take is taken as two half steps, each of
                    them likewise, down to this many levels (2: quarter steps)
+    frictionless_retry  a pose step that fails even at the smallest split is tried once more
+                   without friction (the body then slides under the garment instead of
+                   dragging it against its strain limit; the notes count such steps)
     pose_seconds   s, how long the body takes from the design pose to the target pose
     intermediate_tolerance  m/s, the Newton tolerance of the sewing and pose steps,
                    whose states only lead to the final one; the settle steps use
@@ -57,6 +60,7 @@ class DrapeConfig:
     max_open_gap: float = 2e-3
     allow_partial_pose: bool = False
     max_pose_split: int = 2
+    frictionless_retry: bool = True
     pose_seconds: float = 1.0
     # measured on the tee (docs/benchmarks.md, "Intermediate tolerance"): 1e-2 m/s moved the
     # settled garment by 0.49 mm on average (95th percentile 0.83 mm) but took 7% more

@@ -56,6 +56,9 @@ def move_body(run: DrapeRun, shape: Shape | SmplxShape | None, target_pose: Pose
             return False
         if run.pose_splits:
             run.notes.append(f"{run.pose_splits} pose steps were taken as two half steps")
+        if run.frictionless_steps:
+            run.notes.append(f"{run.frictionless_steps} pose steps were taken without friction (the garment held "
+                             "at its strain limit against the moving body)")
     return True
 
 
@@ -121,24 +124,58 @@ class PosePath:
 def _advance(run: DrapeRun, path: PosePath, t_from: float, t_to: float, depth: int) -> None:
     """One solver step from the pose at fraction t_from to t_to; a step the solver
     cannot take (the solver is left as it was) is taken as two half steps instead, down
-    to config.max_pose_split levels."""
+    to config.max_pose_split levels, and there, with config.frictionless_retry, once
+    more without friction (``_step_frictionless``)."""
     body_to = path.at(t_to)
     body_from = run.obstacle.body
-    # the garment carried along with the skin it lies on, tried where the body's own
-    # motion is cut short by CCD (cloth pressed between the body and its inertia)
-    carry = run.obstacle.move(body_to, cloth=run.solver.positions)
     try:
-        figures = run.solver.step(obstacle_vertices=run.obstacle.vertices, carry=carry)
+        figures = _step_to(run, body_to)
     except Exception as exc:
         run.obstacle.move(body_from)
-        if not _solver_could_not_step(exc) or depth >= run.config.max_pose_split:
+        if not _solver_could_not_step(exc):
             raise
+        if depth >= run.config.max_pose_split:
+            if not (run.config.frictionless_retry and run.solver.friction > 0):
+                raise
+            figures = _step_frictionless(run, body_to, body_from, exc)
+            run.record(figures, run.sewn.expand(run.solver.positions))
+            return
         run.pose_splits += 1
         mid = 0.5 * (t_from + t_to)
         _advance(run, path, t_from, mid, depth + 1)
         _advance(run, path, mid, t_to, depth + 1)
         return
     run.record(figures, run.sewn.expand(run.solver.positions))
+
+
+def _step_to(run: DrapeRun, body_to: Body):
+    """One solver step with the run's body moved to ``body_to``, the garment's skin
+    carry with it (tried where the body's own motion is cut short by CCD: cloth pressed
+    between the body and its inertia)."""
+    carry = run.obstacle.move(body_to, cloth=run.solver.positions)
+    return run.solver.step(obstacle_vertices=run.obstacle.vertices, carry=carry)
+
+
+def _step_frictionless(run: DrapeRun, body_to: Body, body_from: Body, first: BaseException):
+    """The step to ``body_to`` once more with friction off, then back on. Lagged friction
+    pulls the garment with the skin by up to mu times the contact force at the step's
+    start, and a garment held at its strain limit (a tight waist, a narrow hem over a
+    striding leg) presses on the body with a force that grows without bound there, so the
+    body cannot move under it; without friction it slides. Raises ``first`` (the failure
+    with friction) when this fails too; the solver is left as it was."""
+    mu = run.solver.friction
+    run.solver.friction = 0.0
+    try:
+        figures = _step_to(run, body_to)
+    except Exception as exc:
+        run.obstacle.move(body_from)
+        if _solver_could_not_step(exc):
+            raise first from None
+        raise
+    finally:
+        run.solver.friction = mu
+    run.frictionless_steps += 1
+    return figures
 
 
 def settle(run: DrapeRun) -> None:

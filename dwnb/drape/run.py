@@ -44,7 +44,8 @@ class DrapeRun:
     sewn, solver      the welded mesh the solver steps (``sew.Welded``) and the solver
     notes, seconds    what the report says and the seconds each stage took
     steps, newton_iterations, min_distance, max_strain, frames, pose_splits
-                      what the solver steps did (``record``)
+                      what the solver steps did (``record``); frictionless_steps: pose
+                      steps taken without friction (``motion._step_frictionless``)
     figures           every solver step's StepFigures, in order
     """
 
@@ -69,6 +70,7 @@ class DrapeRun:
         self.min_distance = math.inf
         self.max_strain = 0.0
         self.pose_splits = 0
+        self.frictionless_steps = 0
         self.frames: list[np.ndarray] = []
         self.figures: list[StepFigures] = []
 

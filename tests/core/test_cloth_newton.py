@@ -146,6 +146,33 @@ def test_a_looser_newton_tolerance_takes_fewer_iterations_and_is_checked():
     assert b.newton_tolerance == 1e-1
 
 
+def test_friction_can_be_turned_off_between_steps_and_is_checked():
+    # a cloth resting on a plate that then slides along +x: friction drags it along, and
+    # with the solver's friction set to 0 (what dwnb.drape's frictionless retry does) the
+    # same slide leaves it behind; the setting holds until changed and is validated
+    V, F, uv = square_cloth(6, 0.2, height=0.003)
+    P = np.array([[-0.3, 0.0, -0.3], [0.3, 0.0, -0.3], [0.3, 0.0, 0.3], [-0.3, 0.0, 0.3]])
+    PF = np.array([[0, 2, 1], [0, 3, 2]])
+    moved = {}
+    for mu in (0.4, 0.0):
+        s = ClothSolver(V, F, rest_uv=uv, obstacles=(P, PF), material=ClothMaterial(friction=0.4))
+        for _ in range(4):
+            s.step()
+        assert s.friction == 0.4
+        s.friction = mu
+        x0 = s.positions[:, 0].mean()
+        for k in range(1, 4):
+            s.step(obstacle_vertices=P + [0.01 * k, 0.0, 0.0])
+        assert s.friction == mu
+        moved[mu] = s.positions[:, 0].mean() - x0
+        assert not has_intersections(s.positions, F, (P + [0.03, 0.0, 0.0], PF))
+    assert moved[0.4] > 0.01 and abs(moved[0.0]) < 0.002, moved
+    for bad in (-0.1, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="friction"):
+            s.friction = bad
+    assert s.friction == 0.0
+
+
 def test_the_per_step_intersection_test_can_be_asked_for():
     # off by default (CCD keeps a checked start intersection-free); on, the same steps
     a, sa, F, S = drop(4, check_intersections=True)

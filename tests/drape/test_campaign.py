@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from dwnb.drape import DrapeError
 from dwnb.pattern.templates import TEMPLATE_CLASSES
@@ -54,3 +55,44 @@ def test_open_seams_are_joined_for_ipctk():
     assert F2.tolist() == [[0, 1, 2], [1, 5, 2]]  # [1, 3, 5] became [1, 1, 5]: dropped
     assert np.allclose(V2[1], [1, 0, 5e-8]) and np.allclose(V2[3], V2[1]) and np.allclose(V2[2], [0, 1, 5e-8])
     assert campaign._sew_shut(V, F, np.zeros((0, 2), int))[1] is F
+
+
+def test_a_design_too_tight_for_its_pose_is_draped_a_size_up(monkeypatch):
+    """A repose the body cannot make ("pose blocked") drapes the design one size up and
+    tries again, from where the T-pose sizing got; other failures are raised at once."""
+    from dwnb.dataset.draped import SIZE_UPS
+
+    sized = []
+
+    def drape_sized(pattern, shape, t_body, config, max_edge, row, first=0):
+        sized.append(first)
+        return f"drape x{SIZE_UPS[first]}", first
+
+    blocked = DrapeError("pose: cloth step: obstacles or fixed vertices could not reach their targets in "
+                         "16 CCD-safe stages")
+    outcomes = {}
+
+    def repose(draped, pose, config=None, progress=None):
+        err = outcomes[draped]
+        if err:
+            raise err
+        return f"{draped} in {pose}"
+
+    monkeypatch.setattr(campaign, "_drape_sized", drape_sized)
+    # (sys.modules: the name dwnb.drape is also the function dwnb exports)
+    monkeypatch.setattr(sys.modules["dwnb.drape"], "repose", repose)
+    outcomes.update({f"drape x{u}": blocked for u in SIZE_UPS[:-1]}, **{f"drape x{SIZE_UPS[-1]}": None})
+    row: dict = {}
+    draped, posed = campaign._drape_and_repose(None, None, "walking", None, 6.0, row)
+    assert sized == list(range(len(SIZE_UPS))) and posed == f"drape x{SIZE_UPS[-1]} in walking"
+    assert len(row["pose_size_ups"]) == len(SIZE_UPS) - 1 and row["stage"] == "repose"
+    # blocked at every size: the last failure; another reason: raised at the first size
+    sized.clear()
+    outcomes[f"drape x{SIZE_UPS[-1]}"] = blocked
+    with pytest.raises(DrapeError, match="CCD-safe stages"):
+        campaign._drape_and_repose(None, None, "walking", None, 6.0, {})
+    sized.clear()
+    outcomes[f"drape x{SIZE_UPS[0]}"] = DrapeError("sewing: the largest stitch gap is still 12.0 mm")
+    with pytest.raises(DrapeError, match="stitch gap"):
+        campaign._drape_and_repose(None, None, "walking", None, 6.0, {})
+    assert sized == [0]
