@@ -19,7 +19,7 @@ from dwnb.core.cloth import has_intersections
 from dwnb.drape.config import DrapeError
 from dwnb.drape.layers import garment_layers
 from dwnb.drape.placement import placement_offset
-from dwnb.drape.prepass import free_faces, push_out_of_body, separate_panels
+from dwnb.drape.prepass import clear_panels, free_faces, push_out_of_body, separate_panels
 from dwnb.mesh.garment import Garment
 
 if TYPE_CHECKING:
@@ -77,18 +77,13 @@ def place_and_prepass(run: DrapeRun, garments: list[Garment]) -> None:
     """Places each garment on the run's body (in the design pose), frees it from the
     body, and sets ``run.outfit`` (bottom layer first) and ``run.x``. Raises DrapeError
     when a pre-pass fails or the placed garments still intersect."""
-    config, obstacle = run.config, run.obstacle
+    obstacle = run.obstacle
     BV, BF = obstacle.skin
     with run.timed("place_and_prepass"):
         placed, kinds = [], []
         for g in garments:
             offset, kind = placement_offset(g.pattern, g.vertices, obstacle.body, scene=obstacle.scene)
-            try:
-                x = separate_panels(g.vertices + offset, g.faces, g.face_panel)
-                x, _ = push_out_of_body(x, g.faces, BV, BF, clearance=config.clearance, scene=obstacle.scene)
-                x = free_faces(x, g.faces, BV, BF, clearance=config.clearance, scene=obstacle.scene)
-            except RuntimeError as exc:
-                raise DrapeError(f"pre-pass of {g.pattern.name!r}: {exc}") from None
+            x = _prepass(run, g, g.vertices + offset)
             placed.append(x)
             kinds.append(kind)
     order = layer_order(garments, placed)
@@ -96,6 +91,47 @@ def place_and_prepass(run: DrapeRun, garments: list[Garment]) -> None:
     run.x = np.concatenate([placed[i] for i in order])
     if has_intersections(run.x, run.outfit.faces, [(BV, BF)]):
         raise DrapeError("the placed garments intersect each other or the body after the pre-pass")
+
+
+def _prepass(run: DrapeRun, g: Garment, x0: np.ndarray) -> np.ndarray:
+    """``g`` placed at ``x0`` freed from the body: its crossing panels separated, pushed
+    out of the body, faces still crossing it freed. A panel placed more than the
+    clearance deep in the body (as a network's prediction may be: a skirt through the
+    feet) is first moved out whole (``clear_panels``); where the pre-pass fails all the
+    same, every panel the body touches is moved out whole and it is tried once more. The
+    notes say which panels moved; raises DrapeError with the first failure."""
+    config, obstacle = run.config, run.obstacle
+    BV, BF = obstacle.skin
+
+    def free(x: np.ndarray) -> np.ndarray:
+        x = separate_panels(x, g.faces, g.face_panel)
+        x, _ = push_out_of_body(x, g.faces, BV, BF, clearance=config.clearance, scene=obstacle.scene)
+        return free_faces(x, g.faces, BV, BF, clearance=config.clearance, scene=obstacle.scene)
+
+    def note(moved: list[tuple[int, float]]) -> None:
+        if moved:
+            run.notes.append(f"{g.pattern.name}: panels placed inside the body moved out before the pre-pass: "
+                             + ", ".join(f"{g.panel_names[k]} {100 * t:.1f} cm" for k, t in moved))
+
+    x1, moved = clear_panels(x0, g.faces, g.face_panel, obstacle.scene, clearance=config.clearance,
+                             depth=config.clearance)
+    try:
+        x = free(x1)
+    except RuntimeError as exc:
+        first = exc
+    else:
+        note(moved)
+        return x
+    x2, more = clear_panels(x1, g.faces, g.face_panel, obstacle.scene, clearance=config.clearance)
+    if more:
+        try:
+            x = free(x2)
+        except RuntimeError:
+            pass
+        else:
+            note(moved + more)
+            return x
+    raise DrapeError(f"pre-pass of {g.pattern.name!r}: {first}") from None
 
 
 def layer_order(garments: list[Garment], placed: list[np.ndarray]) -> list[int]:

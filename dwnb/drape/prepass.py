@@ -283,3 +283,38 @@ def separate_panels(x: np.ndarray, faces: np.ndarray, face_panel: np.ndarray, ga
         d /= max(np.linalg.norm(d), 1e-12)
         x[verts[k]] += gap * d
     return x
+
+
+def clear_panels(x: np.ndarray, faces: np.ndarray, face_panel: np.ndarray, scene: ProximityScene,
+                 clearance: float = 0.004, depth: float = -np.inf, step: float = 0.005,
+                 max_shift: float = 0.3) -> tuple[np.ndarray, list[tuple[int, float]]]:
+    """Panels placed partly inside the body (a predicted pattern's skirt through the
+    feet, a front panel behind the chest) by more than ``depth`` (m; the default: any
+    vertex closer than ``clearance``) each moved rigidly along their plane's normal,
+    away from the garment's vertical axis, in ``step``s until all their vertices are
+    ``clearance`` outside the body, at most ``max_shift``: the pre-pass then has only
+    contact to resolve, not a panel to drag through the body. Returns the positions and
+    (panel, shift in m) for each panel moved; a panel that ``max_shift`` does not clear
+    is left where it was."""
+    x = np.array(x, dtype=np.float64)
+    face_panel = np.asarray(face_panel)
+    axis = x.mean(axis=0)
+    moved = []
+    for k in np.unique(face_panel):
+        v = np.unique(np.asarray(faces)[face_panel == k])
+        sd = scene.signed_distance(x[v]).min()
+        if sd >= clearance or sd >= -depth:
+            continue
+        centre = x[v].mean(axis=0)
+        # the plane's normal (the smallest principal direction), turned away from the axis
+        n = np.linalg.svd(x[v] - centre, full_matrices=False)[2][-1]
+        radial = (centre - axis) * np.array([1.0, 0.0, 1.0])
+        if n @ radial < 0:
+            n = -n
+        for t in np.arange(step, max_shift + 0.5 * step, step):
+            if scene.signed_distance(x[v] + t * n).min() >= clearance:
+                x[v] += t * n
+                moved.append((int(k), float(t)))
+                break
+    return x, moved
+

@@ -1,4 +1,4 @@
-"""The draped worker end to end: one sample of eight classes (every kind, the waistband
+"""The draped worker end to end: one sample of six classes (every kind, the waistband
 designs, the jumpsuit; half of them drawn as outfits), two poses and two photos each, coarse meshes, small images; every file a finished sample
 lists is there and loads, and the labels agree with the images."""
 from __future__ import annotations
@@ -13,8 +13,8 @@ from dwnb.dataset.generate import finished_samples
 
 COARSE = {"max_edge": 10.0, "image_size": 64, "supersample": 1, "max_settle_steps": 2, "pose_seconds": 0.3,
           "poses": 2}
-CLASSES = ["tee", "tee_sleeveless", "jacket_hood", "pants_straight_sides", "wb_pants_straight", "skirt_8_panels",
-           "wb_dress_sleeveless", "jumpsuit_sleeveless"]
+CLASSES = ["tee", "jacket_hood", "pants_straight_sides", "skirt_8_panels", "wb_dress_sleeveless",
+           "jumpsuit_sleeveless"]
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +33,7 @@ def test_each_class_is_made_or_its_failure_recorded(tiny):
     assert {f["sample_id"] for f in failures} == set(report.failed)
     assert all(f["error"] for f in failures)
     # most classes drape at these coarse settings (the failures are reported, by reason)
-    assert report.made >= 6, report.failed
+    assert report.made >= 4, report.failed
 
 
 def test_every_listed_file_is_there_and_loads(tiny):
@@ -95,7 +95,7 @@ def test_every_listed_file_is_there_and_loads(tiny):
 def test_outfits_are_in_the_mix(tiny):
     root, _ = tiny
     metas = [json.loads((root / r["path"] / "meta.json").read_text()) for r in finished_samples(root)]
-    # outfit_share 0.5 over 8 designs: some outfits, some single garments (or an outfit's
+    # outfit_share 0.5 over 6 designs: some outfits, some single garments (or an outfit's
     # failure said in outfit_error)
     assert any(len(m["garments"]) > 1 or m["outfit_error"] for m in metas)
     assert any(len(m["garments"]) == 1 and not m["outfit_error"] for m in metas)

@@ -43,3 +43,36 @@ def test_garments_land_around_the_body(bodies, name, kind, pose):
     sd = body.signed_distance(placed)
     assert (sd > -0.02).mean() > 0.97  # (nearly) all of it outside: the pre-pass frees the rest
     assert abs(placed[:, 0].mean() - marks.centre_x) < 0.05
+
+
+def test_panels_placed_inside_the_body_are_moved_out_whole():
+    """clear_panels: a front panel (z = 0.15 m) cutting 5 cm into a 0.18 m sphere moves
+    along +z, its normal turned away from the garment's axis, in 5 mm steps until every
+    vertex is the clearance outside; the back panel outside stays; a shallow one is left
+    to the pre-pass by ``depth``; one max_shift cannot clear stays where it was."""
+    import trimesh
+
+    from dwnb.core.proximity import ProximityScene
+    from dwnb.drape.prepass import clear_panels
+
+    s = trimesh.creation.icosphere(3, radius=0.18)
+    scene = ProximityScene([(np.asarray(s.vertices), np.asarray(s.faces))])
+    g = np.linspace(-0.1, 0.1, 9)
+    grid = np.array([[a, b] for b in g for a in g])
+    quad = np.array([[i * 9 + j, i * 9 + j + 1, (i + 1) * 9 + j + 1] for i in range(8) for j in range(8)]
+                    + [[i * 9 + j, (i + 1) * 9 + j + 1, (i + 1) * 9 + j] for i in range(8) for j in range(8)])
+    front = np.c_[grid, np.full(81, 0.15)]
+    back = np.c_[grid, np.full(81, -0.30)]
+    x = np.concatenate([front, back])
+    faces = np.concatenate([quad, quad + 81])
+    face_panel = np.repeat([0, 1], len(quad))
+    y, moved = clear_panels(x, faces, face_panel, scene, clearance=0.004)
+    assert [k for k, _ in moved] == [0] and np.allclose(y[81:], x[81:])
+    shift = y[:81] - x[:81]
+    assert np.allclose(shift[:, :2], 0) and np.allclose(shift[:, 2], moved[0][1]) and moved[0][1] > 0
+    assert scene.signed_distance(y[:81]).min() >= 0.004
+    assert scene.signed_distance(y[:81] - [0, 0, 0.005]).min() < 0.004   # the first step that clears
+    _, moved = clear_panels(x, faces, face_panel, scene, clearance=0.004, depth=0.2)
+    assert moved == []
+    y, moved = clear_panels(x, faces, face_panel, scene, clearance=0.004, max_shift=0.01)
+    assert moved == [] and np.array_equal(y, x)
