@@ -91,9 +91,10 @@ def _close_seams(run: DrapeRun, solver: ClothSolver, g, sl: slice) -> None:
         try:
             figures = solver.step()
         except StepFailed as exc:  # the solver is left as it was; the seams are not closed
+            x = solver.positions
             raise DrapeError(f"sewing {g.pattern.name!r}: the solver could not take sewing step {step + 1} "
-                             f"(largest stitch gap {_stitch_gap(solver.positions, g.stitch_pairs) * 1000:.1f} mm): "
-                             f"{exc}") from exc
+                             f"(largest stitch gap {_stitch_gap(x, g.stitch_pairs) * 1000:.1f} mm"
+                             f"{_widest_seam(x, g)}): {exc}") from exc
         x = solver.positions
         run.record(figures, np.concatenate([run.x[:sl.start], x, run.x[sl.stop:]]))
         run.tick("sew", step + 1, config.max_sew_steps)
@@ -105,8 +106,8 @@ def _close_seams(run: DrapeRun, solver: ClothSolver, g, sl: slice) -> None:
         if len(history) > 10 and history[-1] >= config.weld_gap and history[-1] > 0.98 * min(history[-11:-1]):
             break  # stuck open (less than 2% closer in 10 steps): the error below, without waiting
     if history and history[-1] >= config.weld_gap:
-        raise DrapeError(f"sewing: the largest stitch gap is still {history[-1] * 1000:.1f} mm after "
-                         f"{len(history)} steps (weld_gap {config.weld_gap * 1000:.1f} mm"
+        raise DrapeError(f"sewing: the largest stitch gap is still {history[-1] * 1000:.1f} mm"
+                         f"{_widest_seam(solver.positions, g)} after {len(history)} steps (weld_gap {config.weld_gap * 1000:.1f} mm"
                          + ("; it had stopped closing)" if len(history) < config.max_sew_steps else ")"))
 
 
@@ -155,6 +156,17 @@ def weld_after_move(run: DrapeRun) -> None:
             # solver vertex i -> its group's representative, in original vertex ids
             x, run.weld = target, sewn.keep[group[sewn.index]]
     run.x = sewn.expand(x)
+
+
+def _widest_seam(x: np.ndarray, g) -> str:
+    """Where the largest stitch gap of garment ``g`` at ``x`` is: " (panel:edge to
+    panel:edge)", or "" when it has no stitch pairs."""
+    pairs = np.asarray(g.stitch_pairs).reshape(-1, 2)
+    if not len(pairs):
+        return ""
+    k = int(np.argmax(np.linalg.norm(x[pairs[:, 0]] - x[pairs[:, 1]], axis=1)))
+    st = g.pattern.stitches[int(g.stitch_of_pair[k])]
+    return f" ({st.a.panel}:{st.a.edge} to {st.b.panel}:{st.b.edge})"
 
 
 def _stitch_gap(x: np.ndarray, pairs: np.ndarray) -> float:

@@ -231,3 +231,16 @@ def test_garments_are_ordered_bottom_layer_first():
     # a garment of two pieces (not sewn together) comes where its lowest piece comes
     two = SimpleNamespace(faces=np.vstack([f, f + len(v)]), stitch_pairs=pieces)
     assert layer_order([garments[0], two], [v, np.vstack([v + [0, 0.6, 0], v - [0, 0.1, 0]])]) == [1, 0]
+
+
+def test_a_seam_that_will_not_close_is_named():
+    from conftest import PACKAGE_PATTERNS
+    from dwnb import load_pattern, mesh_pattern
+    from dwnb.drape.sew import _widest_seam
+
+    g = mesh_pattern(load_pattern(PACKAGE_PATTERNS / "neuraltailor/skirts/skirt_2_panels.json"), max_edge=10.0)
+    x = g.vertices.copy()
+    k = len(g.stitch_pairs) // 2
+    x[g.stitch_pairs[k, 1]] += [0.0, 0.0, 0.5]          # one pair 50 cm apart: its seam is the widest
+    st = g.pattern.stitches[int(g.stitch_of_pair[k])]
+    assert _widest_seam(x, g) == f" ({st.a.panel}:{st.a.edge} to {st.b.panel}:{st.b.edge})"
