@@ -298,8 +298,10 @@ def clear_panels(x: np.ndarray, faces: np.ndarray, face_panel: np.ndarray, scene
     is left where it was."""
     x = np.array(x, dtype=np.float64)
     face_panel = np.asarray(face_panel)
+    moved: list[tuple[int, float]] = []
+    if len(faces) == 0 or len(face_panel) != len(faces):  # not a mesh: the pre-pass says what is wrong
+        return x, moved
     axis = x.mean(axis=0)
-    moved = []
     for k in np.unique(face_panel):
         v = np.unique(np.asarray(faces)[face_panel == k])
         sd = scene.signed_distance(x[v]).min()
