@@ -72,9 +72,11 @@ def design_pose(pattern: Pattern) -> str:
 
 
 def garment_kind(pattern: Pattern, top_y_cm: float) -> str:
-    """'upper' when the garment's top is above its source body's mid-torso, else 'lower'."""
+    """'upper' when the garment's top (``top_y_cm``, in the pattern's own placement) is
+    above its source body's mid-torso (scaled as the pattern is: ``frame_scale``), else
+    'lower'."""
     frame = SOURCE_FRAMES[design_frame(pattern)]
-    return UPPER if top_y_cm > (frame.shoulder_y + frame.waist_y) / 2 else LOWER
+    return UPPER if top_y_cm > (frame.shoulder_y + frame.waist_y) / 2 * pattern.frame_scale else LOWER
 
 
 def body_landmarks(body: Body, scene: ProximityScene | None = None) -> Landmarks:
@@ -111,7 +113,8 @@ def vertical_alignment(pattern: Pattern, kind: str, marks: Landmarks) -> tuple[f
     and the vertical shift (m) that brings its source frame's one there."""
     frame = SOURCE_FRAMES[design_frame(pattern)]
     target = marks.shoulder_y if kind == UPPER else marks.waist_y
-    return target, target - (frame.shoulder_y if kind == UPPER else frame.waist_y) * CM
+    # a graded pattern (Pattern.scaled) sits on its source body scaled as much
+    return target, target - (frame.shoulder_y if kind == UPPER else frame.waist_y) * CM * pattern.frame_scale
 
 
 def placement_offset(pattern: Pattern, vertices_m: np.ndarray, body: Body,

@@ -145,10 +145,27 @@ class Pattern:
                 return False
         return True
 
+    @property
+    def frame_scale(self) -> float:
+        """How much the pattern has been scaled (``scaled``) from the size of the body
+        its panels were placed around, as ``properties['design_frame_scale']`` keeps it
+        (files round-trip it); 1 where absent or not a number in [0.1, 10]. Its
+        translations are that body's scaled too, so dwnb.drape.placement scales the
+        source frame's key heights by it."""
+        v = self.properties.get("design_frame_scale", 1.0)
+        try:
+            v = float(v)
+        except (TypeError, ValueError):
+            return 1.0
+        return v if np.isfinite(v) and 0.1 <= v <= 10.0 else 1.0
+
     def scaled(self, factor: float) -> "Pattern":
         """A copy with every length times ``factor`` (outlines, circle radii, translations);
         Bezier control points are relative to their edges and stay. Seams keep matching,
-        as a uniform scale keeps every ratio; angles and the design parameters stay."""
+        as a uniform scale keeps every ratio; angles and the design parameters stay. The
+        translations being scaled about the source body's origin (the floor for
+        GarmentCode), ``frame_scale`` is multiplied by ``factor`` so that placement
+        brings the garment to the same place on the body."""
         factor = float(factor)
         if not (factor > 0 and np.isfinite(factor)):
             raise ValueError(f"factor: must be a positive finite number, got {factor}")
@@ -158,6 +175,7 @@ class Pattern:
             panel.translation = panel.translation * factor
             panel.edges = [_replace(e, curve=CircleArc(e.curve.radius * factor, e.curve.large_arc, e.curve.right))
                            if isinstance(e.curve, CircleArc) else e for e in panel.edges]
+        new.properties["design_frame_scale"] = self.frame_scale * factor
         return new
 
     # -- files ------------------------------------------------------------------

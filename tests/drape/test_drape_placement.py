@@ -76,3 +76,34 @@ def test_panels_placed_inside_the_body_are_moved_out_whole():
     assert moved == []
     y, moved = clear_panels(x, faces, face_panel, scene, clearance=0.004, max_shift=0.01)
     assert moved == [] and np.array_equal(y, x)
+
+
+@pytest.mark.parametrize("name, pose", [("garmentcode/dress_pencil_specification.json", "a_pose"),
+                                        ("neuraltailor/basic_tee/tee.json", "t_pose")])
+def test_a_graded_pattern_is_placed_where_the_pattern_was(bodies, name, pose, tmp_path):
+    """Pattern.scaled scales the translations about the source body's origin (the floor
+    for GarmentCode): placement scales that body's key heights with it (frame_scale), so
+    a dress graded x1.15 has its top the same scaled distance from the shoulder line as
+    the dress as cut, not ~20 cm higher; the scale round-trips through a file, and a
+    property that is not a sane number counts as 1."""
+    from dwnb import Pattern
+
+    pattern = load_pattern(PACKAGE_PATTERNS / name)
+    graded = pattern.scaled(1.15)
+    assert pattern.frame_scale == 1.0 and graded.frame_scale == pytest.approx(1.15)
+    assert graded.scaled(1.1).frame_scale == pytest.approx(1.265)
+    body = bodies[pose]
+    marks = body_landmarks(body)
+    tops = []
+    for p in (pattern, graded):
+        g = mesh_pattern(p, max_edge=8.0)
+        offset, kind = placement_offset(p, g.vertices, body)
+        assert kind == "upper"
+        tops.append(float((g.vertices + offset)[:, 1].max()) - marks.shoulder_y)
+    assert tops[1] == pytest.approx(1.15 * tops[0], abs=1e-6)
+    graded.save(tmp_path / "graded.json")
+    assert Pattern.load(tmp_path / "graded.json").frame_scale == pytest.approx(1.15)
+    for bad in ("big", float("nan"), -2.0, 1e9, None):
+        q = pattern.copy()
+        q.properties["design_frame_scale"] = bad
+        assert q.frame_scale == 1.0
