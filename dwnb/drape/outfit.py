@@ -95,11 +95,12 @@ def place_and_prepass(run: DrapeRun, garments: list[Garment]) -> None:
 
 def _prepass(run: DrapeRun, g: Garment, x0: np.ndarray) -> np.ndarray:
     """``g`` placed at ``x0`` freed from the body: its crossing panels separated, pushed
-    out of the body, faces still crossing it freed. A panel placed more than the
-    clearance deep in the body (as a network's prediction may be: a skirt through the
-    feet) is first moved out whole (``clear_panels``); where the pre-pass fails all the
-    same, every panel the body touches is moved out whole and it is tried once more. The
-    notes say which panels moved; raises DrapeError with the first failure."""
+    out of the body, faces still crossing it freed. Where that fails (a panel placed in
+    the body, as a network's prediction may be: a skirt through the feet) every panel
+    the body touches is moved out whole (``clear_panels``) and it is tried once more;
+    the notes say which panels moved. Raises DrapeError with the first failure. (Moving
+    panels out first, before any pre-pass, was tried: a predicted skirt whose front
+    panel dipped into the belly then had it moved 9.5 cm forward, and it fell off.)"""
     config, obstacle = run.config, run.obstacle
     BV, BF = obstacle.skin
 
@@ -108,28 +109,19 @@ def _prepass(run: DrapeRun, g: Garment, x0: np.ndarray) -> np.ndarray:
         x, _ = push_out_of_body(x, g.faces, BV, BF, clearance=config.clearance, scene=obstacle.scene)
         return free_faces(x, g.faces, BV, BF, clearance=config.clearance, scene=obstacle.scene)
 
-    def note(moved: list[tuple[int, float]]) -> None:
-        if moved:
-            run.notes.append(f"{g.pattern.name}: panels placed inside the body moved out before the pre-pass: "
-                             + ", ".join(f"{g.panel_names[k]} {100 * t:.1f} cm" for k, t in moved))
-
-    x1, moved = clear_panels(x0, g.faces, g.face_panel, obstacle.scene, clearance=config.clearance,
-                             depth=config.clearance)
     try:
-        x = free(x1)
+        return free(x0)
     except RuntimeError as exc:
         first = exc
-    else:
-        note(moved)
-        return x
-    x2, more = clear_panels(x1, g.faces, g.face_panel, obstacle.scene, clearance=config.clearance)
-    if more:
+    x1, moved = clear_panels(x0, g.faces, g.face_panel, obstacle.scene, clearance=config.clearance)
+    if moved:
         try:
-            x = free(x2)
+            x = free(x1)
         except RuntimeError:
             pass
         else:
-            note(moved + more)
+            run.notes.append(f"{g.pattern.name}: panels placed inside the body moved out before the pre-pass: "
+                             + ", ".join(f"{g.panel_names[k]} {100 * t:.1f} cm" for k, t in moved))
             return x
     raise DrapeError(f"pre-pass of {g.pattern.name!r}: {first}") from None
 
