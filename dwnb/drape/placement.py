@@ -42,10 +42,16 @@ class SourceFrame:
     shoulder_y: float  # cm
     waist_y: float     # cm
     pose: str          # the design pose of its body
+    # whether a graded pattern's key heights scale with it (Pattern.frame_scale): yes for
+    # GarmentCode, whose origin is on the floor (a dress graded x1.15 otherwise lands
+    # ~20 cm high); not for NeuralTailor, whose origin is at the waist: its tee graded
+    # x1.10 and placed the 3 cm lower that would give stopped sewing 34 mm open at the
+    # shoulders, and sews from where it was (measured 2026-12-22, 2 cm)
+    scales_with_pattern: bool = False
 
 
 SOURCE_FRAMES = {
-    "garmentcode": SourceFrame(140.6, 105.0, "a_pose"),
+    "garmentcode": SourceFrame(140.6, 105.0, "a_pose", scales_with_pattern=True),
     "neuraltailor": SourceFrame(29.4, -5.0, "t_pose"),
 }
 
@@ -76,7 +82,12 @@ def garment_kind(pattern: Pattern, top_y_cm: float) -> str:
     above its source body's mid-torso (scaled as the pattern is: ``frame_scale``), else
     'lower'."""
     frame = SOURCE_FRAMES[design_frame(pattern)]
-    return UPPER if top_y_cm > (frame.shoulder_y + frame.waist_y) / 2 * pattern.frame_scale else LOWER
+    return UPPER if top_y_cm > (frame.shoulder_y + frame.waist_y) / 2 * _frame_scale(pattern, frame) else LOWER
+
+
+def _frame_scale(pattern: Pattern, frame: SourceFrame) -> float:
+    """The scale of the source body a graded pattern sits on (``SourceFrame.scales_with_pattern``)."""
+    return pattern.frame_scale if frame.scales_with_pattern else 1.0
 
 
 def body_landmarks(body: Body, scene: ProximityScene | None = None) -> Landmarks:
@@ -114,7 +125,7 @@ def vertical_alignment(pattern: Pattern, kind: str, marks: Landmarks) -> tuple[f
     frame = SOURCE_FRAMES[design_frame(pattern)]
     target = marks.shoulder_y if kind == UPPER else marks.waist_y
     # a graded pattern (Pattern.scaled) sits on its source body scaled as much
-    return target, target - (frame.shoulder_y if kind == UPPER else frame.waist_y) * CM * pattern.frame_scale
+    return target, target - (frame.shoulder_y if kind == UPPER else frame.waist_y) * CM * _frame_scale(pattern, frame)
 
 
 def placement_offset(pattern: Pattern, vertices_m: np.ndarray, body: Body,

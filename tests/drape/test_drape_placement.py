@@ -78,14 +78,15 @@ def test_panels_placed_inside_the_body_are_moved_out_whole():
     assert moved == [] and np.array_equal(y, x)
 
 
-@pytest.mark.parametrize("name, pose", [("garmentcode/dress_pencil_specification.json", "a_pose"),
-                                        ("neuraltailor/basic_tee/tee.json", "t_pose")])
-def test_a_graded_pattern_is_placed_where_the_pattern_was(bodies, name, pose, tmp_path):
+@pytest.mark.parametrize("name, pose, follows", [("garmentcode/dress_pencil_specification.json", "a_pose", True),
+                                                 ("neuraltailor/basic_tee/tee.json", "t_pose", False)])
+def test_a_graded_pattern_is_placed_where_the_pattern_was(bodies, name, pose, follows, tmp_path):
     """Pattern.scaled scales the translations about the source body's origin (the floor
     for GarmentCode): placement scales that body's key heights with it (frame_scale), so
     a dress graded x1.15 has its top the same scaled distance from the shoulder line as
-    the dress as cut, not ~20 cm higher; the scale round-trips through a file, and a
-    property that is not a sane number counts as 1."""
+    the dress as cut, not ~20 cm higher (NeuralTailor's frame, origin at the waist, is
+    left as it was: SourceFrame.scales_with_pattern); the scale round-trips through a
+    file, and a property that is not a sane number counts as 1."""
     from dwnb import Pattern
 
     pattern = load_pattern(PACKAGE_PATTERNS / name)
@@ -100,7 +101,10 @@ def test_a_graded_pattern_is_placed_where_the_pattern_was(bodies, name, pose, tm
         offset, kind = placement_offset(p, g.vertices, body)
         assert kind == "upper"
         tops.append(float((g.vertices + offset)[:, 1].max()) - marks.shoulder_y)
-    assert tops[1] == pytest.approx(1.15 * tops[0], abs=1e-6)
+    if follows:
+        assert tops[1] == pytest.approx(1.15 * tops[0], abs=1e-6)
+    else:  # the translations scaled about the waist, the top that much higher
+        assert tops[1] - tops[0] > 0.02
     graded.save(tmp_path / "graded.json")
     assert Pattern.load(tmp_path / "graded.json").frame_scale == pytest.approx(1.15)
     for bad in ("big", float("nan"), -2.0, 1e9, None):
