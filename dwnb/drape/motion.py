@@ -134,17 +134,15 @@ def _advance(run: DrapeRun, path: PosePath, t_from: float, t_to: float, depth: i
         run.obstacle.move(body_from)
         if not _solver_could_not_step(exc):
             raise
-        if depth >= run.config.max_pose_split:
-            if not (run.config.frictionless_retry and run.solver.friction > 0):
-                raise
-            figures = _step_frictionless(run, body_to, body_from, exc)
-            run.record(figures, run.sewn.expand(run.solver.positions))
+        if depth < run.config.max_pose_split:
+            run.pose_splits += 1
+            mid = 0.5 * (t_from + t_to)
+            _advance(run, path, t_from, mid, depth + 1)
+            _advance(run, path, mid, t_to, depth + 1)
             return
-        run.pose_splits += 1
-        mid = 0.5 * (t_from + t_to)
-        _advance(run, path, t_from, mid, depth + 1)
-        _advance(run, path, mid, t_to, depth + 1)
-        return
+        if not (run.config.frictionless_retry and run.solver.friction > 0):
+            raise
+        figures = _step_frictionless(run, body_to, body_from, exc)
     run.record(figures, run.sewn.expand(run.solver.positions))
 
 
