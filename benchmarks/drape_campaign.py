@@ -394,7 +394,21 @@ def _spawn(args: argparse.Namespace, k: int) -> dict:
             row.update(outcome="crash", reason=f"exit code {rc}", error=tail)
     row["process_seconds"] = wall
     row["cpu_seconds"] = round(_children_cpu() - c0, 2)
+    row["commit"] = _commit()
     return row
+
+
+def _commit() -> str:
+    """The checkout's commit (with "+dirty" for uncommitted changes) a case ran at: a
+    campaign resumed across commits says which code made each row."""
+    try:
+        head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("+dirty" if dirty else "")
 
 
 def load_rows(out: Path) -> list[dict]:
