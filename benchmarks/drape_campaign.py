@@ -10,7 +10,11 @@ Case k of seed s is fixed by (s, k) alone (``sample_case``): its class (the 12 i
 turn), its design (``sample_design`` from the template), its body (``random_shape``)
 and its pose (one of ``SAMPLE_POSES``), so a rerun makes the same drapes. The sizing
 is the dataset's (``dwnb.dataset.draped``): each design scaled by girth, its
-waistbands fitted to the body, one size up at a time when it cannot be sewn on.
+waistbands fitted to the body, one size up at a time when it cannot be sewn on. A
+design that cannot be put on its body at an opening (a neckline narrower than the
+neck, trouser legs narrower than the calves: ``dwnb.drape.openings``, a refusal the
+dataset makes before any simulation) is drawn again from the case's design generator
+(the report counts them): the campaign drapes random wearable designs.
 
 Every case runs in a subprocess of its own (``--case K``): a crash (the process dies)
 is told from a DrapeError, and a CPU-time limit (``--timeout``, RLIMIT_CPU: the
@@ -118,12 +122,33 @@ def _config(max_edge: float):
     return _drape_config({**SETTINGS, "max_edge": max_edge})
 
 
-def _design(case: Case):
+def _design(case: Case, shape=None, row: dict | None = None, max_redraws: int = 10):
+    """The case's design: drawn from its template by the case's design generator; with
+    ``shape``, drawn again (the same generator, so the case stays fixed by (seed, index))
+    while it cannot be put on that body at its openings (``opening_problems`` of the
+    pattern sized as ``_drape_sized`` sizes it first: a neckline narrower than the neck,
+    trouser legs narrower than the calves). The refused draws go into ``row["redrawn"]``."""
+    from dwnb.body import make_body, named_pose
+    from dwnb.dataset.draped import _fit_scale
+    from dwnb.drape import fit_waistbands
+    from dwnb.drape.openings import opening_problems
+    from dwnb.pattern.kinds import kind_of_class
     from dwnb.pattern.templates import load_template, sample_design
 
-    design = sample_design(load_template(case.garment_class), np.random.default_rng(case.design_seed))
-    design.pattern.name = f"campaign_{case.seed}_{case.index}_{case.garment_class}"
-    return design
+    template, rng = load_template(case.garment_class), np.random.default_rng(case.design_seed)
+    t_body = make_body(shape, named_pose("t_pose")) if shape is not None else None
+    for _ in range(max_redraws + 1):
+        design = sample_design(template, rng)
+        design.pattern.name = f"campaign_{case.seed}_{case.index}_{case.garment_class}"
+        if t_body is None:
+            return design
+        q = design.pattern.scaled(_fit_scale(shape, kind_of_class(case.garment_class)))
+        problems = opening_problems(fit_waistbands(q, t_body)[0], t_body)
+        if not problems:
+            return design
+        if row is not None:
+            row.setdefault("redrawn", []).append("; ".join(problems))
+    return design  # drawn max_redraws times in vain: draped as it is (and it fails, with its reason)
 
 
 def _drape_sized(pattern, shape, t_body, config, max_edge: float, row: dict, first: int = 0):
@@ -310,10 +335,10 @@ def run_case(case: Case, folder: Path, max_edge: float) -> dict:
     t0 = time.perf_counter()
     stage = "design"
     try:
-        design = _design(case)
+        shape = Shape(**case.shape)
+        design = _design(case, shape, row)
         row["design_values"] = design.values
         config = _config(max_edge)
-        shape = Shape(**case.shape)
         stage = "drape"
         draped, posed = _drape_and_repose(design.pattern, shape, case.pose, config, max_edge, row)
         row["tpose"] = _report(draped.report)
@@ -454,6 +479,9 @@ def report(rows: list[dict]) -> str:
               f"{sum(bool(r.get('ipctk_intersecting')) for r in ok)}, with NaN {sum(bool(r.get('nan')) for r in ok)}; "
               f"clean {sum(_certified_clean(r) for r in ok)} of {len(ok)}",
               f"- hangs (past the timeout) {tot['hang']}, crashes {tot['crash']}, other exceptions (bugs) {tot['bug']}",
+              f"- designs drawn again before the drape, as they could not be put on their body at an opening: "
+              f"{sum(len(r.get('redrawn', [])) for r in rows)} (cases "
+              f"{', '.join(str(r['index']) for r in rows if r.get('redrawn')) or 'none'})",
               f"- seconds per drape: median {np.median(secs):.1f}, mean {secs.mean():.1f}, max {secs.max():.1f}",
               ]
     if ok:

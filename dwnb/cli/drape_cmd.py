@@ -26,6 +26,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 def run(args: argparse.Namespace) -> int:
     from dwnb.body import default_model, make_body, named_pose, pose_names, shape_for_height
     from dwnb.drape import DrapeConfig, drape, size_to_body
+    from dwnb.drape.openings import check_openings
     from dwnb.drape.placement import design_pose
     from dwnb.pattern import load_pattern
 
@@ -37,7 +38,9 @@ def run(args: argparse.Namespace) -> int:
     sizing: dict = {"grade": "none"}
     if args.grade == "auto":
         # refused here, at once, when it is far too small (DrapeError: exit 2 with the figures)
-        pattern, sizing = size_to_body(pattern, make_body(shape, named_pose(design_pose(pattern))))
+        design_body = make_body(shape, named_pose(design_pose(pattern)))
+        pattern, sizing = size_to_body(pattern, design_body)
+        check_openings(pattern, design_body)  # a neckline narrower than the neck: refused at once too
         if sizing["scale"] != 1.0 or sizing["waistband_factor"] != 1.0:
             print(f"{pattern.name}: graded x{sizing['scale']:g} to go around the body "
                   f"({sizing['fit_check']['garment_girth_m'] * 100:.0f} cm as cut where the body is "

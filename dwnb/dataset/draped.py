@@ -159,8 +159,16 @@ def _sew_sized(patterns: list[Pattern], kinds: list[str], shape, t_body, config,
     from dwnb.drape import DrapeError, drape, fit_waistbands
     from dwnb.mesh.garment import Garment, mesh_pattern
 
+    from dwnb.drape.openings import opening_problems
+
     attempts = []
     base = [_fit_scale(shape, k) for k in kinds]
+    for p, b in zip(patterns, base):  # refused before any simulation: it cannot go on this body
+        q = fit_waistbands(p.scaled(b), t_body)[0]
+        problems = opening_problems(q, t_body)
+        if problems:
+            raise RuntimeError(f"drape in T-pose: {p.name!r} cannot be put on the body at its openings: "
+                               + "; ".join(problems))
     for up in SIZE_UPS:
         sized, bands = [], []
         for p, b in zip(patterns, base):

@@ -1,0 +1,80 @@
+"""Can a garment be put on? A neckline narrower than the neck, trouser legs narrower
+than the calves: refused before any simulation, with the lengths; designs that fit
+(the shipped templates as cut) pass."""
+import numpy as np
+import pytest
+
+from dwnb.body import make_body, named_pose
+from dwnb.drape import DrapeError
+from dwnb.drape.openings import check_openings, garment_openings, neck_girth, opening_problems
+from dwnb.mesh.garment import mesh_pattern
+from dwnb.pattern.templates import apply_parameters, load_template
+
+# a sampled design (campaign seed 0, case 82) whose collar is narrow: its drape stopped
+# sewing with the shoulder seams 68 mm open over the neck after minutes
+NARROW_NECK = {"collar_wide": 0.76, "fcollar_depth": 0.31, "bcollar_depth": 2.53, "top_length": 1.5,
+               "top_wideness": 0.97, "sldepth": 1.84, "wb_thickness": 1.29, "skirt_length": 1.37,
+               "skirt_wideness": 1.44}
+
+
+@pytest.fixture(scope="module")
+def t_body():
+    return make_body(None, named_pose("t_pose"))
+
+
+@pytest.mark.parametrize("garment_class", ["tee", "tee_sleeveless", "wb_dress_sleeveless", "jumpsuit_sleeveless",
+                                           "pants_straight_sides", "jacket"])
+def test_the_templates_as_cut_can_be_put_on(t_body, garment_class):
+    assert opening_problems(load_template(garment_class), t_body) == []
+
+
+def test_a_sewn_tee_has_its_neckline_sleeve_ends_and_hem_as_openings(t_body):
+    g = mesh_pattern(load_template("tee"), max_edge=4.0)
+    openings = garment_openings(g)
+    assert len(openings) == 4  # neck, two sleeve ends, hem: the seams are not openings
+    neck = max(openings, key=lambda o: o.centre[1])
+    assert abs(neck.centre[0]) < 0.02 and 0.3 < neck.length < 0.8
+    # the lengths are the pattern's (flat), not the placed mesh's: scaling the pattern scales them
+    g2 = mesh_pattern(load_template("tee").scaled(1.2), max_edge=4.0)
+    assert max(garment_openings(g2), key=lambda o: o.centre[1]).length == pytest.approx(1.2 * neck.length, rel=0.02)
+
+
+def test_the_neck_is_narrower_than_the_shoulders_and_grows_with_the_body(t_body):
+    from dwnb.body import default_model, shape_for_height
+
+    n = neck_girth(t_body)
+    assert 0.25 < n < 0.5
+    tall = make_body(shape_for_height(default_model(), 195), named_pose("t_pose"))
+    assert neck_girth(tall) > n
+
+
+def test_a_neckline_narrower_than_the_neck_is_refused_with_both_lengths(t_body):
+    design = apply_parameters(load_template("wb_dress_sleeveless"), NARROW_NECK)
+    problems = opening_problems(design, t_body)
+    assert len(problems) == 1 and "neckline" in problems[0]
+    cut, neck = (float(v) for v in __import__("re").findall(r"([0-9.]+) cm", problems[0]))
+    assert cut < neck == pytest.approx(neck_girth(t_body) * 100, abs=0.06)
+    with pytest.raises(DrapeError, match="cannot be put on the body: its neckline"):
+        check_openings(design, t_body)
+    # one size larger around the neck (the collar parameter alone) and it goes on
+    wider = apply_parameters(load_template("wb_dress_sleeveless"), {**NARROW_NECK, "collar_wide": 1.3})
+    assert opening_problems(wider, t_body) == []
+
+
+def test_trouser_legs_narrower_than_the_calves_are_refused(t_body):
+    narrow = apply_parameters(load_template("jumpsuit_sleeveless"), {"leg_wideness": -18.0, "leg_length": 15.0})
+    problems = opening_problems(narrow, t_body)
+    assert any("legs are" in p and "body's legs" in p for p in problems), problems
+    assert opening_problems(apply_parameters(load_template("jumpsuit_sleeveless"), {"leg_length": 15.0}), t_body) == []
+
+
+def test_drape_refuses_a_narrow_neckline_at_once(tmp_path, capsys):
+    from dwnb.cli import main
+
+    spec = tmp_path / "narrow.json"
+    apply_parameters(load_template("wb_dress_sleeveless"), NARROW_NECK).save(spec)
+    out = tmp_path / "drape"
+    assert main(["drape", str(spec), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "neckline is" in err and "cannot be put on the body" in err
+    assert not out.exists()
