@@ -28,6 +28,23 @@ def test_a_case_is_fixed_by_its_seed_and_index():
     assert a.to_dict() == b.to_dict()
 
 
+def test_a_design_that_cannot_go_on_its_body_is_drawn_again():
+    # case 82 of seed 0 first draws a dress whose neckline is 13% narrower than its body's
+    # neck (it failed sewing at three sizes); the case's own generator draws another
+    from dwnb.body import Shape
+
+    case = campaign.sample_case(0, 82)
+    row: dict = {}
+    first = campaign._design(case).pattern
+    again = campaign._design(case, Shape(**case.shape), row)
+    assert len(row["redrawn"]) == 1 and "neckline" in row["redrawn"][0]
+    assert again.pattern.to_dict() != first.to_dict()
+    assert campaign._design(case, Shape(**case.shape), {}).pattern.to_dict() == again.pattern.to_dict()
+    assert "at an opening: 1 (cases 82)" in campaign.report([{"index": 82, "class": case.garment_class, "outcome": "ok", "seconds": 1.0,
+                                         "newton_iterations": 1, "vertices": 10, "min_distance": 0.001,
+                                         **row}])
+
+
 def test_failures_are_classed_by_reason():
     assert campaign.reason_of(DrapeError("sewing: the largest stitch gap is still 12.0 mm after 60 steps")) \
         == "seams do not close"
