@@ -143,10 +143,11 @@ def garment_girths(garment: Garment, heights: np.ndarray, offset_y: float = 0.0,
     outline = _outline_edges(garment) if closed_only else {}
     partners = _stitch_partners(garment) if closed_only else {}
     for k, h in enumerate(heights):
-        if closed_only and not _cuts_close(y, F, float(h), garment, outline, partners):
+        gap = _cuts_close(y, F, float(h), garment, outline, partners) if closed_only else 0.0
+        if gap is None:
             continue
         seg = _plane_cuts(y, F, uv, float(h))
-        out[k] = float(np.linalg.norm(seg[:, 0] - seg[:, 1], axis=1).sum())
+        out[k] = float(np.linalg.norm(seg[:, 0] - seg[:, 1], axis=1).sum()) + gap
     return out
 
 
@@ -170,10 +171,13 @@ def _stitch_partners(garment: Garment) -> dict:
     return partners
 
 
-def _cuts_close(y: np.ndarray, F: np.ndarray, h: float, garment: Garment, outline: dict, partners: dict) -> bool:
-    """Whether every end of the plane y = h's cuts through F lies on an outline edge that
-    is stitched (``partners``) to an edge the plane also crosses (so the loop goes on
-    across the seam)."""
+def _cuts_close(y: np.ndarray, F: np.ndarray, h: float, garment: Garment, outline: dict,
+                partners: dict) -> float | None:
+    """Whether the plane y = h's cuts through F close into a loop once sewn: every end of
+    them on an outline edge stitched (``partners``) to an edge the plane also crosses (so
+    the loop goes on across the seam), or the two ends left the edges of an open front
+    (``_front_closure``): 0.0 (the gap the loop has, counted in the girth: none), or None
+    where it does not close."""
 
     def crossed(key) -> bool:
         ys = y[garment.edge_vertices[key]]
@@ -181,6 +185,7 @@ def _cuts_close(y: np.ndarray, F: np.ndarray, h: float, garment: Garment, outlin
 
     ya = y[F]
     tri = F[(ya.min(axis=1) < h) & (ya.max(axis=1) > h)]
+    free = []  # where the cuts end on an edge sewn to nothing the plane crosses
     for c0, c1 in ((0, 1), (1, 2), (2, 0)):
         i, j = tri[:, c0], tri[:, c1]
         hit = (y[i] - h) * (y[j] - h) < 0
@@ -189,8 +194,26 @@ def _cuts_close(y: np.ndarray, F: np.ndarray, h: float, garment: Garment, outlin
             if key is None:
                 continue  # inside a panel: the cut goes on in the next triangle
             if not any(crossed(p) for p in partners.get(key, [])):
-                return False
-    return True
+                t = (h - y[u]) / (y[v] - y[u])
+                free.append(garment.vertices[u] + t * (garment.vertices[v] - garment.vertices[u]))
+    return 0.0 if not free else _front_closure(np.array(free), garment.vertices)
+
+
+def _front_closure(ends: np.ndarray, V: np.ndarray, reach: float = 0.08) -> float | None:
+    """0 where the cuts' free ends ``ends`` (k, 3) are the two edges of an open front:
+    exactly two, in front of the garment's middle and within ``reach`` (m) of its centre
+    line (NeuralTailor's jacket fronts meet on it, 0 to 2 mm apart; its hooded jacket's
+    are cut 10 cm apart, to be worn open); else None. The gap is not counted in the
+    girth: the cloth must go around the body as a closed garment's does, or its back
+    and shoulders are too narrow (graded by its girth with the gap, 0.98, the hooded
+    sleeveless jacket was not graded and stopped sewing 27 mm open at the shoulders;
+    its cloth is the tee's 87 cm, which needs x1.10)."""
+    if len(ends) != 2:
+        return None
+    centre_x, middle_z = 0.5 * (V[:, 0].min() + V[:, 0].max()), 0.5 * (V[:, 2].min() + V[:, 2].max())
+    if not ((np.abs(ends[:, 0] - centre_x) < reach).all() and (ends[:, 2] > middle_z).all()):
+        return None
+    return 0.0
 
 
 def _hull_perimeter(points: np.ndarray) -> float:

@@ -10,20 +10,22 @@ neck between them, and the drape fails after minutes. Grading it up uniformly wo
 make the whole garment too large for one opening, so it is refused instead, at once,
 with the two lengths.
 
-The openings are the boundary loops of the sewn garment (stitched vertices welded,
-so seams are not boundaries), each measured in the panels' flat (rest) coordinates,
-as placed on the body (``placement_offset``):
+An opening can go round a body part whose girth is at most its length times the
+cloth's strain limit (1.0608 by default: the most the solver lets a triangle
+stretch); beyond that no drape can put it on. The openings are the boundary loops of
+the sewn garment (stitched vertices welded, so seams are not boundaries), each
+measured in the panels' flat (rest) coordinates, as placed on the body
+(``placement_offset``):
 
 - the neckline: the loop round the neck's axis (its centre within 8 cm of the neck
-  joint's vertical) above the shoulders; it must be at least as long as the neck at
-  its narrowest (the convex-hull perimeter of the skin's cross-sections near the
-  neck's axis from the neck joint half way up to the head joint);
+  joint's vertical) above the shoulders, against the neck at its narrowest (the
+  convex-hull perimeter of the skin's cross-sections near the neck's axis from the
+  neck joint half way up to the head joint);
 - trouser legs (loops below the knees on either side of the pelvis: their hems):
-  from the lower hem (or the ankles) up to the knees, the legs' girth
-  (``garment_girths``, both legs' cuts together) must be at least the two legs'
-  cross-sections' convex-hull perimeters summed. The feet are not counted: a hem
-  narrower than the foot it reaches can rest on the instep (measured: one such
-  design 30% narrower than the feet draped, one 8% narrower did not).
+  from the lower hem (or 5 mm above the floor) up to the knees, the legs' girth
+  (``garment_girths``, both legs' cuts together) against the two legs' cross-
+  sections' convex-hull perimeters summed; below the ankles those are the feet's: a
+  hem at the floor has to go round the foot.
 
 Open jackets have no closed neckline (their front edges join it into one loop far
 longer than any neck) and pass. Cuffs are not checked: sleeves are placed along the
@@ -112,18 +114,24 @@ def neck_girth(body: Body, radius: float = 0.09, step: float = 0.005) -> float:
 
 
 def _legs_girth(body: Body, h: float) -> float:
-    """The two legs' convex-hull perimeters (m) at height ``h`` summed."""
+    """The two legs' (below the ankles: feet's) convex-hull perimeters (m) at height ``h``
+    summed."""
     cx = float(body.joint("pelvis")[0])
     return sum(_hull_perimeter(_section(body, h, lambda p, s=s: (p[:, 0] - cx) * s > 0)) for s in (1.0, -1.0))
 
 
 def opening_problems(pattern: Pattern, body: Body, garment: Garment | None = None,
-                     ease: float = 0.0) -> list[str]:
+                     stretch: float | None = None) -> list[str]:
     """What keeps ``pattern`` from going on ``body`` (in the pattern's design pose) at
     its openings (see the module docstring), one sentence each; [] when nothing does.
-    ``garment``: its mesh, if made already (a coarse one is made otherwise)."""
+    An opening goes round a body part up to ``stretch`` times its length (default: the
+    cloth's strain limit, ``ClothMaterial.strain_limit``). ``garment``: its mesh, if made
+    already (a coarse one is made otherwise)."""
+    from dwnb.core.cloth import ClothMaterial
+
     from dwnb.drape.placement import placement_offset
 
+    stretch = ClothMaterial().strain_limit if stretch is None else float(stretch)
     g = garment if garment is not None else mesh_pattern(pattern, max_edge=4.0)
     offset, _ = placement_offset(pattern, g.vertices, body)
     openings = garment_openings(g, offset)
@@ -136,32 +144,37 @@ def opening_problems(pattern: Pattern, body: Body, garment: Garment | None = Non
                    if o.centre[1] > shoulders - 0.05 and np.hypot(o.centre[0] - neck[0], o.centre[2] - neck[2]) < 0.08]
     if around_neck:
         o = min(around_neck, key=lambda o: o.length)
-        need = neck_girth(body) * (1 + ease)
-        if o.length < need:
+        need = neck_girth(body)
+        if o.length * stretch < need:
             problems.append(f"its neckline is {o.length / CM:.1f} cm round where the neck is {need / CM:.1f} cm at "
                             f"its narrowest ({(need / o.length - 1) * 100:.0f}% too small)")
     hems = [o for o in openings if o.high < knee and abs(o.centre[0] - cx) > 0.02]
     if hems:  # trouser legs: each leg's tube, from its hem up to the knee, round the leg (or the foot)
-        ankle = max(body.joint("left_ankle")[1], body.joint("right_ankle")[1])
-        heights = np.arange(max(min(o.low for o in hems), ankle), knee, 0.01)
+        floor = float(body.skin[0][:, 1].min())
+        heights = np.arange(max(min(o.low for o in hems), floor + 0.005), knee, 0.01)
         worst = None
         for h, gg in zip(heights, garment_girths(g, heights, offset[1], closed_only=True)):
-            need = _legs_girth(body, float(h)) * (1 + ease)
-            if gg > 0 and need > gg and (worst is None or need / gg > worst[0]):
+            need = _legs_girth(body, float(h))
+            if gg > 0 and need > gg * stretch and (worst is None or need / gg > worst[0]):
                 worst = (need / gg, float(h), float(gg), need)
         if worst is not None:
             r, h, gg, need = worst
+            feet = h < max(body.joint("left_ankle")[1], body.joint("right_ankle")[1])
             problems.append(f"its legs are {gg / CM:.1f} cm round (both together) at {h / CM:.0f} cm height where "
-                            f"the body's legs are {need / CM:.1f} cm ({(r - 1) * 100:.0f}% too small)")
+                            f"the body's {'feet are' if feet else 'legs are'} {need / CM:.1f} cm "
+                            f"({(r - 1) * 100:.0f}% too small)")
     return problems
 
 
 def check_openings(pattern: Pattern, body: Body, garment: Garment | None = None) -> None:
     """Raises DrapeError, at once and before any simulation, when ``pattern`` cannot go
     on ``body`` at its openings (``opening_problems``), with the lengths."""
+    from dwnb.core.cloth import ClothMaterial
     from dwnb.drape.config import DrapeError
 
     problems = opening_problems(pattern, body, garment)
     if problems:
         raise DrapeError(f"{pattern.name!r} cannot be put on the body: " + "; ".join(problems)
-                         + " (too small for the body at its openings; grading it up would make the rest too large)")
+                         + f" (too small for the body at its openings: the cloth stretches "
+                         f"{(ClothMaterial().strain_limit - 1) * 100:.1f}% at most, and grading it up would make the "
+                         "rest too large)")

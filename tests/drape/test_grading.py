@@ -101,3 +101,22 @@ def test_a_hem_that_is_not_level_is_not_taken_for_the_girth(tmp_path):
     assert 0 < partial < 0.5 and whole == pytest.approx(1.0, rel=0.01)
     closed = garment_girths(g, h, closed_only=True)
     assert closed[0] == 0.0 and closed[1] == pytest.approx(whole)
+
+
+def test_an_open_front_jacket_is_measured_around_as_worn(t_body, tee):
+    # NeuralTailor's jacket is its tee with the front cut open on the centre line: closed
+    # by its buttons it goes around the body as the tee does, so it is graded as the tee
+    # is; its hooded jacket's fronts are cut 10 cm apart, and the cloth alone is measured
+    jacket = dwnb.load_pattern(PATTERNS + "/basic_tee/jacket.json")
+    a, b = fit_check(tee, t_body), fit_check(jacket, t_body)
+    assert a.scale > 1.05 and b.scale == pytest.approx(a.scale, rel=0.01)
+    hooded = dwnb.load_pattern(PATTERNS + "/basic_tee/jacket_hood.json")
+    assert fit_check(hooded, t_body).scale == pytest.approx(a.scale, rel=0.01)
+    # a cut ending on one free edge only (a panel cut off at one side) still does not close
+    from dwnb.drape.grading import _front_closure
+
+    V = np.array([[-0.3, 0, -0.1], [0.3, 0, 0.2]])
+    assert _front_closure(np.array([[0.001, 0.5, 0.19]]), V) is None
+    assert _front_closure(np.array([[0.0, 0.5, 0.19], [0.002, 0.5, 0.19]]), V) == 0.0
+    assert _front_closure(np.array([[0.0, 0.5, -0.09], [0.002, 0.5, -0.09]]), V) is None  # at the back
+    assert _front_closure(np.array([[-0.2, 0.5, 0.19], [0.2, 0.5, 0.19]]), V) is None  # far from the centre

@@ -68,6 +68,22 @@ def test_trouser_legs_narrower_than_the_calves_are_refused(t_body):
     assert opening_problems(apply_parameters(load_template("jumpsuit_sleeveless"), {"leg_length": 15.0}), t_body) == []
 
 
+def test_a_hem_at_the_floor_has_to_go_round_the_foot(t_body):
+    template = load_template("pants_straight_sides")
+    long_narrow = apply_parameters(template, {"length": 45.0, "low_wideness": -10.0})
+    (problem,) = opening_problems(long_narrow, t_body)
+    assert "feet are" in problem and "at 2 cm height" in problem
+    assert opening_problems(apply_parameters(template, {"length": 45.0, "low_wideness": 10.0}), t_body) == []
+
+
+def test_an_opening_stretches_as_far_as_the_strain_limit_lets_the_cloth(t_body):
+    # the neckline is 15% too small: refused at the cloth's 6.08%, not where cloth may stretch 20%
+    design = apply_parameters(load_template("wb_dress_sleeveless"), NARROW_NECK)
+    assert opening_problems(design, t_body, stretch=1.2) == []
+    with pytest.raises(DrapeError, match="stretches 6.1% at most"):
+        check_openings(design, t_body)
+
+
 def test_drape_refuses_a_narrow_neckline_at_once(tmp_path, capsys):
     from dwnb.cli import main
 
