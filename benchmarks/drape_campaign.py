@@ -10,13 +10,11 @@ Case k of seed s is fixed by (s, k) alone (``sample_case``): its class (the 12 i
 turn), its design (``sample_design`` from the template), its body (``random_shape``)
 and its pose (one of ``SAMPLE_POSES``), so a rerun makes the same drapes. The sizing
 is the dataset's (``dwnb.dataset.draped``): each design scaled by girth, its
-waistbands fitted to the body, one size up at a time when it cannot be sewn on, from
-the smallest size at which it can be put on at its openings. A design that cannot
-be put on its body at any of those sizes (a neckline narrower than the neck, trouser
-legs narrower than the calves or feet, beyond the cloth's stretch:
-``dwnb.drape.openings``, a refusal the dataset makes before any simulation) is drawn
-again from the case's design generator (the report counts them): the campaign drapes
-random wearable designs.
+waistbands fitted to the body, one size up at a time when it cannot be sewn on. A
+design that cannot be put on its body at an opening (a neckline narrower than the
+neck, trouser legs narrower than the calves: ``dwnb.drape.openings``, a refusal the
+dataset makes before any simulation) is drawn again from the case's design generator
+(the report counts them): the campaign drapes random wearable designs.
 
 Every case runs in a subprocess of its own (``--case K``): a crash (the process dies)
 is told from a DrapeError, and a CPU-time limit (``--timeout``, RLIMIT_CPU: the
@@ -127,35 +125,30 @@ def _config(max_edge: float):
 def _design(case: Case, shape=None, row: dict | None = None, max_redraws: int = 10):
     """The case's design: drawn from its template by the case's design generator; with
     ``shape``, drawn again (the same generator, so the case stays fixed by (seed, index))
-    while no size the campaign tries (SIZE_UPS) can be put on that body at its openings
-    (``wearable_size``: a neckline narrower than the neck, trouser legs narrower than the
-    calves or feet, beyond the cloth's stretch). The refused draws go into
-    ``row["redrawn"]``; the smallest wearable size's index into ``row["first_size"]``."""
-    from dwnb.dataset.draped import wearable_size
+    while it cannot be put on that body at its openings (``opening_problems`` of the
+    pattern sized as ``_drape_sized`` sizes it first: a neckline narrower than the neck,
+    trouser legs narrower than the calves). The refused draws go into ``row["redrawn"]``."""
+    from dwnb.body import make_body, named_pose
+    from dwnb.dataset.draped import _fit_scale
+    from dwnb.drape import fit_waistbands
+    from dwnb.drape.openings import opening_problems
     from dwnb.pattern.kinds import kind_of_class
     from dwnb.pattern.templates import load_template, sample_design
 
     template, rng = load_template(case.garment_class), np.random.default_rng(case.design_seed)
-    t_body = make_t_body(shape) if shape is not None else None
+    t_body = make_body(shape, named_pose("t_pose")) if shape is not None else None
     for _ in range(max_redraws + 1):
         design = sample_design(template, rng)
         design.pattern.name = f"campaign_{case.seed}_{case.index}_{case.garment_class}"
         if t_body is None:
             return design
-        first, problems = wearable_size([design.pattern], [kind_of_class(case.garment_class)], shape, t_body)
-        if first is not None:
-            if row is not None:
-                row["first_size"] = first
+        q = design.pattern.scaled(_fit_scale(shape, kind_of_class(case.garment_class)))
+        problems = opening_problems(fit_waistbands(q, t_body)[0], t_body)
+        if not problems:
             return design
         if row is not None:
-            row.setdefault("redrawn", []).append(problems[-1])
+            row.setdefault("redrawn", []).append("; ".join(problems))
     return design  # drawn max_redraws times in vain: draped as it is (and it fails, with its reason)
-
-
-def make_t_body(shape):
-    from dwnb.body import make_body, named_pose
-
-    return make_body(shape, named_pose("t_pose"))
 
 
 def _drape_sized(pattern, shape, t_body, config, max_edge: float, row: dict, first: int = 0):
@@ -197,7 +190,7 @@ def _drape_and_repose(pattern, shape, pose: str, config, max_edge: float, row: d
     from dwnb.drape import DrapeError, repose
 
     t_body = make_body(shape, named_pose("t_pose"))
-    first = int(row.get("first_size", 0))  # the smallest size that can be put on (``_design``)
+    first = 0
     while True:
         row["stage"] = "tpose"
         draped, i = _drape_sized(pattern, shape, t_body, config, max_edge, row, first)

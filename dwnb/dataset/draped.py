@@ -149,47 +149,27 @@ def _outfit_patterns(spec: SampleSpec, folder: Path, classes: list[str], primary
     return out
 
 
-def wearable_size(patterns: list[Pattern], kinds: list[str], shape, t_body) -> tuple[int | None, list[str]]:
-    """The index into SIZE_UPS of the smallest size at which every garment of the outfit,
-    sized as ``_sew_sized`` sizes it, can be put on ``t_body`` at its openings
-    (``dwnb.drape.openings``: a neckline, trouser legs), or None where none can; and
-    per size tried, what kept it off ("" where nothing did)."""
-    from dwnb.drape import fit_waistbands
-    from dwnb.drape.openings import opening_problems
-
-    base = [_fit_scale(shape, k) for k in kinds]
-    found = []
-    for i, up in enumerate(SIZE_UPS):
-        problems = []
-        for p, b in zip(patterns, base):
-            q = p.scaled(b * up) if abs(b * up - 1) > 1e-9 else p.copy()
-            problems += [f"{p.name!r}: {m}" for m in opening_problems(fit_waistbands(q, t_body)[0], t_body)]
-        found.append("; ".join(problems))
-        if not problems:
-            return i, found
-    return None, found
-
-
 def _sew_sized(patterns: list[Pattern], kinds: list[str], shape, t_body, config,
                max_edge: float) -> tuple[DrapeResult, list[Pattern], list[dict], list[str]]:
     """Sizing, as a tailor would: each design scaled by girth (_fit_scale), its
     waistbands lengthened to close around this body's waist (fit_waistbands), and where
     the outfit still cannot be sewn on (a part tighter than the strain limit allows:
-    thighs, crotch), one size up at a time for all its garments (SIZE_UPS), from the
-    smallest at which it can be put on at its openings (``wearable_size``; at none: a
-    RuntimeError before any simulation). Returns the T-pose drape, the sized patterns
-    and the sizing record per garment."""
+    thighs, crotch), one size up at a time for all its garments (SIZE_UPS). Returns the
+    T-pose drape, the sized patterns and the sizing record per garment."""
     from dwnb.drape import DrapeError, drape, fit_waistbands
     from dwnb.mesh.garment import Garment, mesh_pattern
 
+    from dwnb.drape.openings import opening_problems
+
     attempts = []
     base = [_fit_scale(shape, k) for k in kinds]
-    first, problems = wearable_size(patterns, kinds, shape, t_body)
-    if first is None:  # refused before any simulation: no size of it goes on this body
-        raise RuntimeError("drape in T-pose: it cannot be put on the body at its openings at any size: "
-                           + "; ".join(problems))
-    attempts += [f"size x{SIZE_UPS[i]:g}: cannot be put on: {problems[i]}" for i in range(first)]
-    for up in SIZE_UPS[first:]:
+    for p, b in zip(patterns, base):  # refused before any simulation: it cannot go on this body
+        q = fit_waistbands(p.scaled(b), t_body)[0]
+        problems = opening_problems(q, t_body)
+        if problems:
+            raise RuntimeError(f"drape in T-pose: {p.name!r} cannot be put on the body at its openings: "
+                               + "; ".join(problems))
+    for up in SIZE_UPS:
         sized, bands = [], []
         for p, b in zip(patterns, base):
             q = p.scaled(b * up) if abs(b * up - 1) > 1e-9 else p.copy()

@@ -29,27 +29,20 @@ def test_a_case_is_fixed_by_its_seed_and_index():
 
 
 def test_a_design_that_cannot_go_on_its_body_is_drawn_again():
-    # case 28 of seed 0 first draws trousers whose hems, at the floor, are 72% narrower
-    # than the feet (they failed sewing at three sizes); the case's own generator draws
-    # another. Case 82's dress has a neckline 13% narrower than the neck: it goes on at
-    # x1.08 (the cloth stretches 6%), so it is kept and its sizes start there.
+    # case 82 of seed 0 first draws a dress whose neckline is 13% narrower than its body's
+    # neck (it failed sewing at three sizes); the case's own generator draws another
     from dwnb.body import Shape
 
-    case = campaign.sample_case(0, 28)
+    case = campaign.sample_case(0, 82)
     row: dict = {}
     first = campaign._design(case).pattern
     again = campaign._design(case, Shape(**case.shape), row)
-    assert len(row["redrawn"]) == 1 and "feet are" in row["redrawn"][0]
+    assert len(row["redrawn"]) == 1 and "neckline" in row["redrawn"][0]
     assert again.pattern.to_dict() != first.to_dict()
     assert campaign._design(case, Shape(**case.shape), {}).pattern.to_dict() == again.pattern.to_dict()
-    assert "at an opening: 1 (cases 28)" in campaign.report([{"index": 28, "class": case.garment_class, "outcome": "ok",
-                                                              "seconds": 1.0, "newton_iterations": 1, "vertices": 10,
-                                                              "min_distance": 0.001, **row}])
-    case = campaign.sample_case(0, 82)
-    row = {}
-    kept = campaign._design(case, Shape(**case.shape), row)
-    assert "redrawn" not in row and row["first_size"] == 1
-    assert kept.pattern.to_dict() == campaign._design(case).pattern.to_dict()
+    assert "at an opening: 1 (cases 82)" in campaign.report([{"index": 82, "class": case.garment_class, "outcome": "ok", "seconds": 1.0,
+                                         "newton_iterations": 1, "vertices": 10, "min_distance": 0.001,
+                                         **row}])
 
 
 def test_failures_are_classed_by_reason():
