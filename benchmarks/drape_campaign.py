@@ -12,7 +12,7 @@ and its pose (one of ``SAMPLE_POSES``), so a rerun makes the same drapes. The si
 is the dataset's (``dwnb.dataset.draped``): each design scaled by girth, its
 waistbands fitted to the body, one size up at a time when it cannot be sewn on. A
 design that cannot be put on its body at an opening (a neckline narrower than the
-neck, trouser legs narrower than the calves: ``dwnb.drape.openings``, a refusal the
+neck, trouser legs narrower than the calves or feet: ``dwnb.drape.openings``, a refusal the
 dataset makes before any simulation) is drawn again from the case's design generator
 (the report counts them): the campaign drapes random wearable designs.
 
