@@ -40,7 +40,8 @@ class DrapeConfig:
                    them likewise, down to this many levels (2: quarter steps)
     frictionless_retry  a pose step that fails even at the smallest split is tried once more
                    without friction (the body then slides under the garment instead of
-                   dragging it against its strain limit; the notes count such steps)
+                   dragging it against its strain limit; the notes count such steps), and
+                   so is a sewing step Newton cannot finish (the notes say so)
     pose_seconds   s, how long the body takes from the design pose to the target pose
     intermediate_tolerance  m/s, the Newton tolerance of the sewing and pose steps,
                    whose states only lead to the final one; the settle steps use

@@ -81,6 +81,31 @@ def _layer_solver(run: DrapeRun, g, sl: slice, done_layers: list) -> ClothSolver
                          f"({exc}): parts of it were pushed onto each other") from None
 
 
+def _sew_step(run: DrapeRun, solver: ClothSolver):
+    """One sewing step; where Newton cannot finish it (StepFailed: the solver is left as
+    it was), with ``frictionless_retry`` the step once more without friction, friction
+    restored either way (sewing is assembly: the panels pulled together need not rub on
+    the body; measured 2026-12-22: GarmentCode's shirt x1.04 at 8 cm failed its first
+    sewing step in 2 of 8 runs, Newton stalled at a contact 0.1 um above the thickness,
+    the outcome varying from run to run with the order of the parallel sums). The
+    first failure is raised when the retry fails too."""
+    try:
+        return solver.step()
+    except StepFailed as first:
+        if not (run.config.frictionless_retry and solver.friction > 0):
+            raise
+        mu = solver.friction
+        solver.friction = 0.0
+        try:
+            figures = solver.step()
+        except StepFailed:
+            raise first from None
+        finally:
+            solver.friction = mu
+        run.notes.append("a sewing step was taken without friction (Newton could not finish it with friction)")
+        return figures
+
+
 def _close_seams(run: DrapeRun, solver: ClothSolver, g, sl: slice) -> None:
     """Steps the layer's solver until its largest stitch gap is under ``sew_gap``, or the
     springs have stopped closing it (then it is welded, if under ``weld_gap``). Raises
@@ -89,7 +114,7 @@ def _close_seams(run: DrapeRun, solver: ClothSolver, g, sl: slice) -> None:
     history = []
     for step in range(config.max_sew_steps):
         try:
-            figures = solver.step()
+            figures = _sew_step(run, solver)
         except StepFailed as exc:  # the solver is left as it was; the seams are not closed
             x = solver.positions
             raise DrapeError(f"sewing {g.pattern.name!r}: the solver could not take sewing step {step + 1} "

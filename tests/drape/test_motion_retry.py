@@ -68,3 +68,23 @@ def test_no_retry_when_turned_off_or_when_friction_is_not_the_cause():
             follow_path(run, PATH, 1, "pose", "the target pose")
         assert solver.friction == 0.2 and run.frictionless_steps == 0
         assert run.obstacle.body == 0.0                # the body is back where the solver is
+
+
+def test_a_sewing_step_newton_cannot_finish_is_taken_once_more_without_friction():
+    import importlib
+
+    sew = importlib.import_module("dwnb.drape.sew")
+    solver = ScriptedSolver(sticky=True)
+    run = make_run(solver)
+    assert sew._sew_step(run, solver).newton_iterations == 1
+    assert solver.tried == [0.2, 0.0] and solver.friction == 0.2
+    assert any("sewing step was taken without friction" in n for n in run.notes)
+    # off, or failing without friction too: the first failure, friction restored
+    solver = ScriptedSolver(sticky=True)
+    with pytest.raises(StepFailed):
+        sew._sew_step(make_run(solver, frictionless_retry=False), solver)
+    assert solver.tried == [0.2]
+    solver = ScriptedSolver(sticky=True, stuck=True)
+    with pytest.raises(StepFailed, match="scripted"):
+        sew._sew_step(make_run(solver), solver)
+    assert solver.tried == [0.2, 0.0] and solver.friction == 0.2
