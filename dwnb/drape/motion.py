@@ -161,17 +161,16 @@ def _step_frictionless(run: DrapeRun, body_to: Body, body_from: Body, first: Bas
     striding leg) presses on the body with a force that grows without bound there, so the
     body cannot move under it; without friction it slides. Raises ``first`` (the failure
     with friction) when this fails too; the solver is left as it was."""
-    mu = run.solver.friction
-    run.solver.friction = 0.0
+    from dwnb.drape.sew import without_friction
+
     try:
-        figures = _step_to(run, body_to)
+        with without_friction(run.solver):
+            figures = _step_to(run, body_to)
     except Exception as exc:
         run.obstacle.move(body_from)
         if _solver_could_not_step(exc):
             raise first from None
         raise
-    finally:
-        run.solver.friction = mu
     run.frictionless_steps += 1
     return figures
 

@@ -13,6 +13,7 @@ limit). Where that is blocked the seams stay on their springs (within
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -81,6 +82,18 @@ def _layer_solver(run: DrapeRun, g, sl: slice, done_layers: list) -> ClothSolver
                          f"({exc}): parts of it were pushed onto each other") from None
 
 
+@contextmanager
+def without_friction(solver: ClothSolver):
+    """``solver.friction`` set to 0 inside the block, restored after it either way (the
+    frictionless retries of sewing and pose steps)."""
+    mu = solver.friction
+    solver.friction = 0.0
+    try:
+        yield solver
+    finally:
+        solver.friction = mu
+
+
 def _sew_step(run: DrapeRun, solver: ClothSolver):
     """One sewing step; where Newton cannot finish it (StepFailed: the solver is left as
     it was), with ``frictionless_retry`` the step once more without friction, friction
@@ -94,14 +107,11 @@ def _sew_step(run: DrapeRun, solver: ClothSolver):
     except StepFailed as first:
         if not (run.config.frictionless_retry and solver.friction > 0):
             raise
-        mu = solver.friction
-        solver.friction = 0.0
         try:
-            figures = solver.step()
+            with without_friction(solver):
+                figures = solver.step()
         except StepFailed:
             raise first from None
-        finally:
-            solver.friction = mu
         run.notes.append("a sewing step was taken without friction (Newton could not finish it with friction)")
         return figures
 
