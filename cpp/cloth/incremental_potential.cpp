@@ -1,7 +1,6 @@
 // The incremental potential of one time step, its gradient over the free DOFs and
 // its (per-element PSD-projected) Hessian, assembled in parallel.
 #include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -84,97 +83,100 @@ void ClothSolver::evaluate(const std::vector<double> &X, const EvalRequest &requ
   const double dt2 = settings_.dt * settings_.dt;
   const Vec3 grav(settings_.gravity[0], settings_.gravity[1], settings_.gravity[2]);
   const double mu = material_.friction, eps_u = settings_.friction_velocity * settings_.dt;
-  tbb::enumerable_thread_specific<Accumulator> accs([&] {
-    Accumulator a;
-    if (g) a.gradient = VecX::Zero(static_cast<Eigen::Index>(ndof_));
-    return a;
-  });
   const std::size_t nf = faces_.size() / 3, nh = hinges_.size(), nc = contacts.size(), nfr = friction_.size();
   const std::size_t ns = springs_.size() / 2, nal = al_.vertices.size();
   // One flat index space over every element kind, so TBB balances them together.
   const std::size_t total = n_ + nf + nh + ns + nc + nfr + nal;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, total, 256), [&](const tbb::blocked_range<std::size_t> &r) {
-    Accumulator &acc = accs.local();
-    for (std::size_t k = r.begin(); k < r.end(); ++k) {
-      std::size_t i = k;
-      if (i < n_) {  // inertia + gravity of a free vertex
-        const std::int32_t d = dof_[i];
-        // (a scripted vertex that is an unknown of the kinematic motion has neither: its AL term pulls it)
-        if (d < 0 || static_cast<std::size_t>(d) >= ndof_cloth_) continue;
-        const Vec3 x = row(X, static_cast<std::int32_t>(i)), xh(xhat_[3 * i], xhat_[3 * i + 1], xhat_[3 * i + 2]);
-        Vec3 gi, gg;
-        acc.energy += inertia_energy(x, xh, mass_[i], g ? &gi : nullptr) +
-                      dt2 * gravity_energy(x, mass_[i], grav, g ? &gg : nullptr);
-        if (g) acc.gradient.segment<3>(d) += gi + dt2 * gg;
-        if (h) for (int j = 0; j < 3; ++j) acc.triplets.emplace_back(d + j, d + j, mass_[i]);
-        continue;
-      }
-      i -= n_;
-      if (i < nf) {  // membrane
-        const std::array<std::int32_t, 3> v{faces_[3 * i], faces_[3 * i + 1], faces_[3 * i + 2]};
-        if (!has_dof<3>(v, dof_)) continue;
-        const auto e = membrane_energy(row(X, v[0]), row(X, v[1]), row(X, v[2]), rest_[i], membrane_, order, project);
-        scatter<3>(acc, v, e, dt2, dof_, g, h, lower_only);
-        continue;
-      }
-      i -= nf;
-      if (i < nh) {  // bending
-        const Hinge &hg = hinges_[i];
-        if (!has_dof<4>(hg.v, dof_) || material_.bending_stiffness == 0) continue;
-        const auto e = bending_energy({row(X, hg.v[0]), row(X, hg.v[1]), row(X, hg.v[2]), row(X, hg.v[3])}, hg,
-                                      material_.bending_stiffness, order);
-        scatter<4>(acc, hg.v, e, dt2, dof_, g, h && constant_hessian, lower_only);
-        continue;
-      }
-      i -= nh;
-      if (i < ns) {  // springs
-        const std::array<std::int32_t, 2> v{springs_[2 * i], springs_[2 * i + 1]};
-        if (!has_dof<2>(v, dof_)) continue;
-        scatter<2>(acc, v, spring_energy(row(X, v[0]), row(X, v[1]), settings_.spring_stiffness, order), dt2, dof_, g,
-                   h && constant_hessian, lower_only);
-        continue;
-      }
-      i -= ns;
-      if (i < nc) {  // contact barrier
-        const ContactStencil &c = contacts[i];
-        // most swept candidates are inactive: skip them on the bare distance
-        if (barrier_.offset(stencil_squared_distance(c, X.data())) >= barrier_.activation()) continue;
-        ContactValue cv = contact_potential(c, X.data(), barrier_, order);
-        if (cv.distance < barrier_.active_distance()) {
-          acc.min_distance = std::min(acc.min_distance, cv.distance);
-          ++acc.contacts;
+  // Fixed chunks, each with its own accumulator, summed in chunk order below: the sums
+  // (and the triplets' order) depend on the element count alone, not on which thread took
+  // which range, so a drape is bit-reproducible run to run (per-thread sums were not).
+  const std::size_t chunk = std::max<std::size_t>(2048, (total + 31) / 32);
+  std::vector<Accumulator> accs((total + chunk - 1) / chunk);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, accs.size(), 1), [&](const tbb::blocked_range<std::size_t> &r) {
+    for (std::size_t ci = r.begin(); ci < r.end(); ++ci) {
+      Accumulator &acc = accs[ci];
+      if (g) acc.gradient = VecX::Zero(static_cast<Eigen::Index>(ndof_));
+      for (std::size_t k = ci * chunk; k < std::min(total, (ci + 1) * chunk); ++k) {
+        std::size_t i = k;
+        if (i < n_) {  // inertia + gravity of a free vertex
+          const std::int32_t d = dof_[i];
+          // (a scripted vertex that is an unknown of the kinematic motion has neither: its AL term pulls it)
+          if (d < 0 || static_cast<std::size_t>(d) >= ndof_cloth_) continue;
+          const Vec3 x = row(X, static_cast<std::int32_t>(i)), xh(xhat_[3 * i], xhat_[3 * i + 1], xhat_[3 * i + 2]);
+          Vec3 gi, gg;
+          acc.energy += inertia_energy(x, xh, mass_[i], g ? &gi : nullptr) +
+                        dt2 * gravity_energy(x, mass_[i], grav, g ? &gg : nullptr);
+          if (g) acc.gradient.segment<3>(d) += gi + dt2 * gg;
+          if (h) for (int j = 0; j < 3; ++j) acc.triplets.emplace_back(d + j, d + j, mass_[i]);
+          continue;
         }
-        if (cv.value == 0 && (!g || cv.gradient.squaredNorm() == 0)) continue;
-        ElementValue<12> e;
-        e.value = cv.value;
-        e.gradient = cv.gradient;
-        if (h) {
-          const std::array<bool, 4> free{dof_[c.v[0]] >= 0, dof_[c.v[1]] >= 0, dof_[c.v[2]] >= 0, dof_[c.v[3]] >= 0};
-          e.hessian = project ? project_psd_free(cv.hessian, free) : cv.hessian;
+        i -= n_;
+        if (i < nf) {  // membrane
+          const std::array<std::int32_t, 3> v{faces_[3 * i], faces_[3 * i + 1], faces_[3 * i + 2]};
+          if (!has_dof<3>(v, dof_)) continue;
+          const auto e = membrane_energy(row(X, v[0]), row(X, v[1]), row(X, v[2]), rest_[i], membrane_, order, project);
+          scatter<3>(acc, v, e, dt2, dof_, g, h, lower_only);
+          continue;
         }
-        scatter<4>(acc, c.v, e, kappa_, dof_, g, h, lower_only);
-        continue;
-      }
-      i -= nc;
-      if (i >= nfr) {  // augmented Lagrangian pulling a kinematic unknown to its target
-        i -= nfr;
-        const std::int32_t v = al_.vertices[i];
-        const std::int32_t d = dof_[v];
-        if (d < 0) continue;
-        const double w = al_.weight, k = al_.stiffness, sw = std::sqrt(w);
-        for (int j = 0; j < 3; ++j) {
-          const double r = X[3 * v + j] - al_.target[3 * i + j], l = al_.lambda[3 * i + j];
-          acc.energy += 0.5 * k * w * r * r - sw * l * r;
-          if (g) acc.gradient[d + j] += k * w * r - sw * l;
-          if (h) acc.triplets.emplace_back(d + j, d + j, k * w);
+        i -= nf;
+        if (i < nh) {  // bending
+          const Hinge &hg = hinges_[i];
+          if (!has_dof<4>(hg.v, dof_) || material_.bending_stiffness == 0) continue;
+          const auto e = bending_energy({row(X, hg.v[0]), row(X, hg.v[1]), row(X, hg.v[2]), row(X, hg.v[3])}, hg,
+                                        material_.bending_stiffness, order);
+          scatter<4>(acc, hg.v, e, dt2, dof_, g, h && constant_hessian, lower_only);
+          continue;
         }
-        continue;
-      }
-      {  // lagged friction
-        const FrictionStencil &s = friction_[i];
-        std::array<Vec3, 4> dx;
-        for (int a = 0; a < 4; ++a) dx[a] = row(X, s.v[a]) - row(Xt_, s.v[a]);
-        scatter<4>(acc, s.v, friction_potential(dx, s, mu, eps_u, order), 1.0, dof_, g, h, lower_only);
+        i -= nh;
+        if (i < ns) {  // springs
+          const std::array<std::int32_t, 2> v{springs_[2 * i], springs_[2 * i + 1]};
+          if (!has_dof<2>(v, dof_)) continue;
+          scatter<2>(acc, v, spring_energy(row(X, v[0]), row(X, v[1]), settings_.spring_stiffness, order), dt2, dof_, g,
+                     h && constant_hessian, lower_only);
+          continue;
+        }
+        i -= ns;
+        if (i < nc) {  // contact barrier
+          const ContactStencil &c = contacts[i];
+          // most swept candidates are inactive: skip them on the bare distance
+          if (barrier_.offset(stencil_squared_distance(c, X.data())) >= barrier_.activation()) continue;
+          ContactValue cv = contact_potential(c, X.data(), barrier_, order);
+          if (cv.distance < barrier_.active_distance()) {
+            acc.min_distance = std::min(acc.min_distance, cv.distance);
+            ++acc.contacts;
+          }
+          if (cv.value == 0 && (!g || cv.gradient.squaredNorm() == 0)) continue;
+          ElementValue<12> e;
+          e.value = cv.value;
+          e.gradient = cv.gradient;
+          if (h) {
+            const std::array<bool, 4> free{dof_[c.v[0]] >= 0, dof_[c.v[1]] >= 0, dof_[c.v[2]] >= 0, dof_[c.v[3]] >= 0};
+            e.hessian = project ? project_psd_free(cv.hessian, free) : cv.hessian;
+          }
+          scatter<4>(acc, c.v, e, kappa_, dof_, g, h, lower_only);
+          continue;
+        }
+        i -= nc;
+        if (i >= nfr) {  // augmented Lagrangian pulling a kinematic unknown to its target
+          i -= nfr;
+          const std::int32_t v = al_.vertices[i];
+          const std::int32_t d = dof_[v];
+          if (d < 0) continue;
+          const double w = al_.weight, k = al_.stiffness, sw = std::sqrt(w);
+          for (int j = 0; j < 3; ++j) {
+            const double r = X[3 * v + j] - al_.target[3 * i + j], l = al_.lambda[3 * i + j];
+            acc.energy += 0.5 * k * w * r * r - sw * l * r;
+            if (g) acc.gradient[d + j] += k * w * r - sw * l;
+            if (h) acc.triplets.emplace_back(d + j, d + j, k * w);
+          }
+          continue;
+        }
+        {  // lagged friction
+          const FrictionStencil &s = friction_[i];
+          std::array<Vec3, 4> dx;
+          for (int a = 0; a < 4; ++a) dx[a] = row(X, s.v[a]) - row(Xt_, s.v[a]);
+          scatter<4>(acc, s.v, friction_potential(dx, s, mu, eps_u, order), 1.0, dof_, g, h, lower_only);
+        }
       }
     }
   });

@@ -79,6 +79,17 @@ def test_cloth_dropped_on_a_sphere_settles_without_intersection():
     assert last.newton_iterations >= 1 and last.time_total > 0
 
 
+def test_the_same_input_gives_the_same_drape_bit_for_bit():
+    """The assembly sums fixed chunks in a fixed order: two runs agree exactly (with sums
+    per thread, in whatever order the threads finished, they drifted apart in the last
+    bits, and a marginal step could fail in one run and not the other)."""
+    V, F, uv = square_cloth(21, 0.5, height=0.205)  # ~2,500 elements: two chunks
+    runs = [ClothSolver(V, F, rest_uv=uv, obstacles=sphere()).simulate(8) for _ in range(2)]
+    assert np.array_equal(runs[0].positions, runs[1].positions)
+    assert [st.newton_iterations for st in runs[0].steps] == [st.newton_iterations for st in runs[1].steps]
+    assert np.abs(runs[0].positions - V).max() > 0.01  # it moved: the drape did something
+
+
 def test_self_contact_two_sheets_fall_onto_a_plane():
     V1, F1, uv1 = square_cloth(6, 0.1, height=0.004)
     V2, F2, uv2 = square_cloth(6, 0.1, height=0.012, center=(0.01, 0.0))
