@@ -11,8 +11,8 @@ turn), its design (``sample_design`` from the template), its body (``random_shap
 and its pose (one of ``SAMPLE_POSES``), so a rerun makes the same drapes. The sizing
 is the dataset's (``dwnb.dataset.draped``): each design scaled by girth, its
 waistbands fitted to the body, one size up at a time when it cannot be sewn on. A
-design that cannot be put on its body at an opening (a neckline narrower than the
-neck, trouser legs narrower than the calves or feet: ``dwnb.drape.openings``, a refusal the
+design that cannot be put on its body (a neckline narrower than the neck, trouser legs
+narrower than the calves or feet, a hem below the soles: ``dwnb.drape.openings``, a refusal the
 dataset makes before any simulation) is drawn again from the case's design generator
 (the report counts them): the campaign drapes random wearable designs.
 
@@ -127,11 +127,12 @@ def _design(case: Case, shape=None, row: dict | None = None, max_redraws: int = 
     ``shape``, drawn again (the same generator, so the case stays fixed by (seed, index))
     while it cannot be put on that body at its openings (``opening_problems`` of the
     pattern sized as ``_drape_sized`` sizes it first: a neckline narrower than the neck,
-    trouser legs narrower than the calves). The refused draws go into ``row["redrawn"]``."""
+    trouser legs narrower than the calves, a hem below the soles). The refused draws go into ``row["redrawn"]``."""
     from dwnb.body import make_body, named_pose
     from dwnb.dataset.draped import _fit_scale
     from dwnb.drape import fit_waistbands
-    from dwnb.drape.openings import opening_problems
+    from dwnb.drape.openings import length_problems, opening_problems
+    from dwnb.mesh.garment import mesh_pattern
     from dwnb.pattern.kinds import kind_of_class
     from dwnb.pattern.templates import load_template, sample_design
 
@@ -143,7 +144,9 @@ def _design(case: Case, shape=None, row: dict | None = None, max_redraws: int = 
         if t_body is None:
             return design
         q = design.pattern.scaled(_fit_scale(shape, kind_of_class(case.garment_class)))
-        problems = opening_problems(fit_waistbands(q, t_body)[0], t_body)
+        sized = fit_waistbands(q, t_body)[0]
+        g = mesh_pattern(sized, max_edge=4.0)  # coarse: the checks' own
+        problems = opening_problems(sized, t_body, g) + length_problems(sized, t_body, g)
         if not problems:
             return design
         if row is not None:
@@ -479,7 +482,7 @@ def report(rows: list[dict]) -> str:
               f"{sum(bool(r.get('ipctk_intersecting')) for r in ok)}, with NaN {sum(bool(r.get('nan')) for r in ok)}; "
               f"clean {sum(_certified_clean(r) for r in ok)} of {len(ok)}",
               f"- hangs (past the timeout) {tot['hang']}, crashes {tot['crash']}, other exceptions (bugs) {tot['bug']}",
-              f"- designs drawn again before the drape, as they could not be put on their body at an opening: "
+              f"- designs drawn again before the drape, as they could not be put on their body: "
               f"{sum(len(r.get('redrawn', [])) for r in rows)} (cases "
               f"{', '.join(str(r['index']) for r in rows if r.get('redrawn')) or 'none'})",
               f"- seconds per drape: median {np.median(secs):.1f}, mean {secs.mean():.1f}, max {secs.max():.1f}",

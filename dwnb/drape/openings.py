@@ -1,4 +1,5 @@
-"""Can the garment be put on? Its openings against the body parts they go around.
+"""Can the garment be put on? Its openings against the body parts they go around, its
+length against the body's height.
 
 ``fit_check`` (``grading``) compares the garment's girth with the body's from the
 knees to below the armpits and grades a pattern cut for a smaller body. A design can
@@ -27,6 +28,15 @@ measured in the panels' flat (rest) coordinates, as placed on the body
   sections' convex-hull perimeters summed; below the ankles those are the feet's: a
   hem at the floor has to go round the foot.
 
+``length_problems`` tells a garment longer than the body is tall: placed on the body,
+its hem hangs below the soles. The drape has no floor, so such a hem hangs through the
+ground, which a training image must not show; on a short body a floor-length dress or
+trousers to the floor reach there (the random-drape campaign's failed pre-passes and
+open seams of cases 40, 46 and 106: hems 4, 16 and 11 cm below the soles, the front
+panels through the toes). The dataset generator and the campaign refuse such a design;
+``dwnb drape`` does not (GarmentCode's jumpsuit at its own size hangs 4.2 cm below the
+default body's soles, and drapes).
+
 Open jackets have no closed neckline (their front edges join it into one loop far
 longer than any neck) and pass. Cuffs are not checked: sleeves are placed along the
 arms, whose girth the T-pose's arms keep small.
@@ -44,7 +54,7 @@ from dwnb.mesh.topology import component_labels, face_edges, weld_map
 from dwnb.pattern import Pattern
 from dwnb.units import CM
 
-__all__ = ["Opening", "garment_openings", "neck_girth", "opening_problems", "check_openings"]
+__all__ = ["Opening", "garment_openings", "neck_girth", "opening_problems", "length_problems", "check_openings"]
 
 
 @dataclass(frozen=True)
@@ -164,6 +174,22 @@ def opening_problems(pattern: Pattern, body: Body, garment: Garment | None = Non
                             f"the body's {'feet are' if feet else 'legs are'} {need / CM:.1f} cm "
                             f"({(r - 1) * 100:.0f}% too small)")
     return problems
+
+
+def length_problems(pattern: Pattern, body: Body, garment: Garment | None = None) -> list[str]:
+    """[] when ``pattern``, placed on ``body`` (``placement_offset``), ends above the soles;
+    else one sentence: how far below them its hem hangs (see the module docstring).
+    ``garment``: its mesh, if made already (a coarse one is made otherwise)."""
+    from dwnb.drape.placement import placement_offset
+
+    g = garment if garment is not None else mesh_pattern(pattern, max_edge=4.0)
+    offset, _ = placement_offset(pattern, g.vertices, body)
+    floor = float(body.skin[0][:, 1].min())
+    low = float(g.vertices[:, 1].min() + offset[1])
+    if low >= floor:
+        return []
+    return [f"its hem hangs {(floor - low) / CM:.1f} cm below the soles where it is placed (longer than the "
+            "body is tall: the drape has no floor for it to lie on)"]
 
 
 def check_openings(pattern: Pattern, body: Body, garment: Garment | None = None) -> None:

@@ -40,7 +40,7 @@ def test_a_design_that_cannot_go_on_its_body_is_drawn_again():
     assert len(row["redrawn"]) == 1 and "neckline" in row["redrawn"][0]
     assert again.pattern.to_dict() != first.to_dict()
     assert campaign._design(case, Shape(**case.shape), {}).pattern.to_dict() == again.pattern.to_dict()
-    assert "at an opening: 1 (cases 82)" in campaign.report([{"index": 82, "class": case.garment_class, "outcome": "ok", "seconds": 1.0,
+    assert "on their body: 1 (cases 82)" in campaign.report([{"index": 82, "class": case.garment_class, "outcome": "ok", "seconds": 1.0,
                                          "newton_iterations": 1, "vertices": 10, "min_distance": 0.001,
                                          **row}])
 

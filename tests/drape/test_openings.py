@@ -6,7 +6,7 @@ import pytest
 
 from dwnb.body import make_body, named_pose
 from dwnb.drape import DrapeError
-from dwnb.drape.openings import check_openings, garment_openings, neck_girth, opening_problems
+from dwnb.drape.openings import check_openings, garment_openings, length_problems, neck_girth, opening_problems
 from dwnb.mesh.garment import mesh_pattern
 from dwnb.pattern.templates import apply_parameters, load_template
 
@@ -70,10 +70,11 @@ def test_trouser_legs_narrower_than_the_calves_are_refused(t_body):
 
 def test_a_hem_at_the_floor_has_to_go_round_the_foot(t_body):
     template = load_template("pants_straight_sides")
-    long_narrow = apply_parameters(template, {"length": 45.0, "low_wideness": -10.0})
+    # (45 cm longer, the hem hangs 1 cm below the soles: refused for that too)
+    long_narrow = apply_parameters(template, {"length": 42.0, "low_wideness": -10.0})
     (problem,) = opening_problems(long_narrow, t_body)
-    assert "feet are" in problem and "at 2 cm height" in problem
-    assert opening_problems(apply_parameters(template, {"length": 45.0, "low_wideness": 10.0}), t_body) == []
+    assert "feet are" in problem and "at 3 cm height" in problem
+    assert opening_problems(apply_parameters(template, {"length": 42.0, "low_wideness": 10.0}), t_body) == []
 
 
 def test_an_opening_stretches_as_far_as_the_strain_limit_lets_the_cloth(t_body):
@@ -94,3 +95,34 @@ def test_drape_refuses_a_narrow_neckline_at_once(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "neckline is" in err and "cannot be put on the body" in err
     assert not out.exists()
+
+
+
+def test_a_garment_longer_than_the_body_is_tall_is_told():
+    from dwnb.body import default_model, shape_for_height
+    from dwnb.drape.placement import placement_offset
+
+    # campaign case 46's failure: a floor-length dress on a 151 cm body, its skirt's
+    # front panel through the toes and the pre-pass refusing at every size
+    short = make_body(shape_for_height(default_model(), 150), named_pose("t_pose"))
+    tall = make_body(shape_for_height(default_model(), 185), named_pose("t_pose"))
+    long_dress = apply_parameters(load_template("wb_dress_sleeveless"), {"skirt_length": 1.65})
+    (problem,) = length_problems(long_dress, short)
+    assert problem.startswith("its hem hangs") and "no floor" in problem
+    below = float(__import__("re").findall(r"([0-9.]+) cm below", problem)[0])
+    g = mesh_pattern(long_dress, max_edge=4.0)
+    low = g.vertices[:, 1].min() + placement_offset(long_dress, g.vertices, short)[0][1]
+    assert below == pytest.approx(-low * 100, abs=0.06)  # the soles are at 0
+    assert length_problems(long_dress, tall) == [] and length_problems(load_template("wb_dress_sleeveless"), short) == []
+    assert opening_problems(long_dress, short) == []  # the openings are another check
+
+
+def test_the_dataset_refuses_a_design_longer_than_the_body_before_simulating():
+    from dwnb.body import default_model, shape_for_height
+    from dwnb.dataset.draped import _sew_sized
+    from dwnb.pattern.kinds import kind_of_class
+
+    shape = shape_for_height(default_model(), 150)
+    long_dress = apply_parameters(load_template("wb_dress_sleeveless"), {"skirt_length": 1.65})
+    with pytest.raises(RuntimeError, match="cannot be put on the body: its hem hangs"):
+        _sew_sized([long_dress], [kind_of_class("wb_dress_sleeveless")], shape, make_body(shape, named_pose("t_pose")), None, 6.0)
