@@ -13,6 +13,9 @@ DEMO_OUT := out/demo
 DEMO_PATTERN := dwnb/data/patterns/garmentcode/shirt_mean_specification.json
 DEMO_IMAGE := dwnb/data/demo/outfit.jpg
 PYTEST_ARGS ?=
+# pytest-xdist workers for `make test` (a test file stays on one worker, so its module
+# fixtures are built once); 0 runs the suite in one process
+PYTEST_WORKERS ?= 2
 # make data: the default training set (docs/dataset.md), outside the work tree
 DATA_OUT ?= $(HOME)/dwnb-data/train
 DATA_N ?= 125
@@ -68,13 +71,14 @@ browser:
 test: install browser
 	# the type checker over dwnb/ (configuration: pyproject.toml [tool.mypy])
 	$(PY) -m mypy
-	@# The notebooks (nbmake, each in a real kernel) run beside the suite: both are mostly
-	@# one thread, and this machine has two cores. Their log is printed once both are done.
+	@# The suite runs on PYTEST_WORKERS xdist workers and the notebooks (nbmake, each in a
+	@# real kernel) beside it: most tests are one thread, and this machine has two cores.
+	@# The notebooks' log is printed once both are done.
 	@mkdir -p build; rm -f build/nbmake.log build/nbmake.rc; \
 	( $(PY) -m pytest -q -p no:cacheprovider --nbmake --nbmake-timeout=900 notebooks > build/nbmake.log 2>&1; \
 	  echo $$? > build/nbmake.rc ) & \
-	echo "$(PY) -m pytest -q $(PYTEST_ARGS)  (the notebooks run beside it)"; \
-	$(PY) -m pytest -q $(PYTEST_ARGS); suite=$$?; wait; \
+	echo "$(PY) -m pytest -q -n $(PYTEST_WORKERS) --dist loadfile $(PYTEST_ARGS)  (the notebooks run beside it)"; \
+	$(PY) -m pytest -q -n $(PYTEST_WORKERS) --dist loadfile $(PYTEST_ARGS); suite=$$?; wait; \
 	echo "notebooks: $(PY) -m pytest -q --nbmake --nbmake-timeout=900 notebooks"; cat build/nbmake.log; \
 	nb=$$(cat build/nbmake.rc); [ $$suite -eq 0 ] && [ $$nb -eq 0 ]
 
