@@ -28,7 +28,7 @@ FLOORS = (
     ("dwnb.dataset",),
     ("dwnb.segment",),
     ("dwnb.predict",),
-    ("dwnb.pipeline",),
+    ("dwnb.pipeline", "dwnb.batch"),
     ("dwnb.widgets",),
     ("dwnb.cli",),
     ("dwnb", "dwnb.__main__"),

@@ -1,4 +1,5 @@
-"""`dwnb run IMAGE --out DIR`: the whole pipeline on one photo."""
+"""`dwnb run IMAGE --out DIR`: the whole pipeline on one photo; `dwnb run FOLDER --out DIR`:
+on every photo of a folder (dwnb.batch), locally or on Ray."""
 from __future__ import annotations
 
 import argparse
@@ -6,12 +7,14 @@ import sys
 import time
 from pathlib import Path
 
-CANONICALISERS = ("offline", "gemini", "openai")
+from dwnb.batch import CANONICALISERS, BatchOptions
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser("run", help="photo -> sewing pattern and draped garment (the whole pipeline, offline by default)")
-    p.add_argument("image", type=Path, help="photo of a dressed person (PNG, JPEG, ...)")
+    p = sub.add_parser("run", help="photo -> sewing pattern and draped garment (the whole pipeline, offline by "
+                                   "default); a folder of photos -> one output folder each and a summary")
+    p.add_argument("image", type=Path, metavar="IMAGE_OR_FOLDER",
+                   help="photo of a dressed person (PNG, JPEG, ...), or a folder of them")
     p.add_argument("--out", type=Path, required=True, metavar="DIR")
     p.add_argument("--canonicaliser", choices=CANONICALISERS, default="offline",
                    help="offline pose-driven warp (default), or a hosted image model configured by environment "
@@ -27,46 +30,46 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--model", type=Path, default=None, metavar="DIR",
                    help="the transformer's folder (dwnb train --out; default the shipped model)")
     p.add_argument("--index", type=Path, default=None, help="retrieval index (default: the one shipped with dwnb)")
+    p.add_argument("--workers", type=int, default=1, metavar="N",
+                   help="a folder: photos run at once, in local processes or Ray workers (default 1)")
+    p.add_argument("--ray", default=None, metavar="auto|ADDRESS",
+                   help="a folder: each photo a Ray task, on a local cluster of --workers CPUs (auto) or the "
+                        "cluster at ADDRESS")
     p.set_defaults(func=run)
 
 
-def _canonicaliser(name: str):
-    if name == "offline":
-        return None
-    from dwnb.canonicalise import GeminiCanonicaliser, OpenAICanonicaliser
-
-    return GeminiCanonicaliser() if name == "gemini" else OpenAICanonicaliser()
+def _options(args: argparse.Namespace) -> BatchOptions:
+    return BatchOptions(canonicaliser=args.canonicaliser, max_edge=args.max_edge, drape=not args.no_drape,
+                        texture=not args.no_texture, texels_per_cm=args.texels_per_cm, predictor=args.predictor,
+                        model=str(args.model) if args.model else None, index=str(args.index) if args.index else None)
 
 
-def _predictor(args: argparse.Namespace):
-    """The predict stage the options name (None: the pipeline's default)."""
-    name = args.predictor or ("retrieval" if args.index else "transformer" if args.model else None)
-    if args.index and name == "transformer":
-        raise ValueError("--index: only the retrieval predictor takes an index")
-    if args.model and name == "retrieval":
-        raise ValueError("--model: only the transformer predictor takes a model folder")
-    if name == "retrieval":
-        from dwnb.predict.retrieval import RetrievalPredictor
+def run_folder(args: argparse.Namespace) -> int:
+    """Every photo of the folder; exit 0 when all are done, 1 when some failed (see the summary)."""
+    from dwnb.batch import print_progress
+    from dwnb.batch import run_folder as run_all
 
-        return RetrievalPredictor(args.index)
-    if name == "transformer":
-        from dwnb.predict.transformer import TransformerPredictor
-
-        return TransformerPredictor(args.model)
-    return None
+    summary = run_all(args.image, args.out, _options(args), workers=args.workers, ray=args.ray,
+                      progress=print_progress)
+    s = summary.to_dict()
+    rate = f", {s['photos_per_minute']:.2f} photos per minute" if s["photos_per_minute"] else ""
+    print(f"{s['photos']} photos: {s['ok']} done, {s['failed']} failed ({s['skipped']} done before, skipped); "
+          f"{s['seconds']:.1f} s{rate}; summary: {args.out / 'summary.json'}, {args.out / 'summary.csv'}")
+    return 0 if summary.failed == 0 else 1
 
 
 def run(args: argparse.Namespace) -> int:
-    from dwnb.drape import DrapeConfig
-    from dwnb.pipeline import Pipeline
-    from dwnb.texture import PhotoTexturer
+    from dwnb.batch import build_pipeline
 
+    if args.workers < 1:
+        raise ValueError(f"--workers: must be at least 1, got {args.workers}")
+    if args.image.is_dir():
+        return run_folder(args)
+    if args.workers != 1 or args.ray is not None:
+        raise ValueError("--workers and --ray are for a folder of photos")
     if not args.image.is_file():
-        raise ValueError(f"{args.image}: no such file")
-    pipe = Pipeline(canonicaliser=_canonicaliser(args.canonicaliser), predictor=_predictor(args),
-                    drape_config=DrapeConfig(max_edge=args.max_edge, max_settle_steps=15, allow_partial_pose=True),
-                    drape=not args.no_drape, texture=not args.no_texture,
-                    texturer=PhotoTexturer(texels_per_cm=args.texels_per_cm))
+        raise ValueError(f"{args.image}: no such file or folder")
+    pipe = build_pipeline(_options(args))
     start = time.perf_counter()
     tty = sys.stderr.isatty()
 
