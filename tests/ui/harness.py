@@ -1,5 +1,6 @@
-"""The real-browser harness: Voila serves a notebook on 127.0.0.1 and Debian's
-headless Chromium, driven by Python playwright, looks at the page.
+"""The real-browser harness: Voila (or JupyterLab 4, ``LabServer``) serves a notebook
+on 127.0.0.1 and Debian's headless Chromium, driven by Python playwright, looks at the
+page.
 
 The served notebook's contract, which the tests rely on: it shows one
 ``StageView`` (``.dwnb-stage-view``) with pages titled "Pattern" (a
@@ -116,6 +117,66 @@ class VoilaServer:
         shutil.rmtree(self.folder, ignore_errors=True)
 
 
+class LabServer(VoilaServer):
+    """JupyterLab 4 serving a copy of ``notebook`` the same way (no token, 127.0.0.1, the
+    Jupyter folders inside the temporary one); ``url`` opens the notebook in the Lab UI,
+    whose cells the page then runs through the menu (``Page(..., run_all=True)``)."""
+
+    def __init__(self, notebook: Path = NOTEBOOK):
+        super().__init__(notebook)
+        self.url = f"http://127.0.0.1:{self.port}/lab/tree/{self.notebook}"
+
+    def start(self) -> "LabServer":
+        log = open(self.log_path, "w")
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "jupyterlab", "--no-browser", f"--port={self.port}", "--ServerApp.ip=127.0.0.1",
+             "--IdentityProvider.token=", "--ServerApp.password=", f"--ServerApp.root_dir={self.folder}",
+             "--allow-root", "--LabApp.news_url=None", "--LabApp.extension_manager=readonly",
+             "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"],
+            cwd=self.folder, env=jupyter_env(self.folder), stdout=log, stderr=subprocess.STDOUT)
+        deadline = time.monotonic() + SERVER_START_S
+        while time.monotonic() < deadline:
+            if self.process.poll() is not None:
+                raise RuntimeError(f"jupyterlab exited with {self.process.returncode}:\n{self.log()}")
+            try:
+                with socket.create_connection(("127.0.0.1", self.port), timeout=1):
+                    return self
+            except OSError:
+                time.sleep(0.2)
+        self.stop()
+        raise RuntimeError(f"jupyterlab did not listen on {self.url} within {SERVER_START_S} s:\n{self.log()}")
+
+
+def lab_missing_requirements() -> str | None:
+    """Why the JupyterLab tests cannot run here, or None when they can."""
+    reason = missing_requirements()
+    if reason is None:
+        try:
+            __import__("jupyterlab")
+        except ImportError:
+            reason = "python package 'jupyterlab' is missing (install the ui extra, pip install 'dwnb[ui]')"
+    return reason
+
+
+def run_all_cells(page) -> None:
+    """In JupyterLab: wait for the notebook and its kernel, then Run > Run All Cells."""
+    page.locator(".jp-Notebook").first.wait_for(state="visible", timeout=PAGE_LOAD_S * 1000)
+    page.wait_for_function("""() => {
+        const s = document.querySelector('.jp-Notebook-ExecutionIndicator');
+        return s !== null && s.getAttribute('data-status') === 'idle'; }""", timeout=PAGE_LOAD_S * 1000)
+    started = """() => [...document.querySelectorAll('.jp-InputPrompt')].some(p => /\\[(\\*|\\d+)\\]/.test(p.textContent))"""
+    for _ in range(3):  # a click the UI was not ready for does nothing: tried again
+        page.keyboard.press("Escape")
+        page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
+        page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
+        try:
+            page.wait_for_function(started, timeout=20_000)
+            return
+        except Exception:
+            continue
+    raise RuntimeError("JupyterLab did not start running the cells (Run > Run All Cells, 3 tries)")
+
+
 _ERROR_OUTPUT = '[data-mime-type="application/vnd.jupyter.stderr"]'
 _READY_OR_FAILED = f"""() => document.querySelector('.dwnb-stage-view') !== null ||
     [...document.querySelectorAll('{_ERROR_OUTPUT}')].some(e => e.textContent.includes('Traceback'))"""
@@ -124,7 +185,7 @@ _READY_OR_FAILED = f"""() => document.querySelector('.dwnb-stage-view') !== null
 class Page:
     """A playwright page on the served notebook, recording console errors."""
 
-    def __init__(self, browser, url: str):
+    def __init__(self, browser, url: str, run_all: bool = False):
         self.page = browser.new_page(viewport=VIEWPORT)
         self.console_errors: list[str] = []
         self.page.on("console", lambda m: self.console_errors.append(m.text) if m.type == "error" else None)
@@ -133,6 +194,9 @@ class Page:
         self.page.route("https://cdn.jsdelivr.net/**",
                         lambda route: route.fulfill(status=200, content_type="text/css", body=""))
         self.page.goto(url, timeout=PAGE_LOAD_S * 1000)
+        if run_all:  # JupyterLab: the cells run when the UI is told to; what the UI logged before is its own
+            run_all_cells(self.page)
+            self.console_errors.clear()
         # the view, or a cell's traceback (then there is no use waiting for the view)
         self.page.wait_for_function(_READY_OR_FAILED, timeout=PAGE_LOAD_S * 1000)
         failed = self.page.locator(_ERROR_OUTPUT).filter(has_text="Traceback")
