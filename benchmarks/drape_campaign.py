@@ -131,8 +131,7 @@ def _design(case: Case, shape=None, row: dict | None = None, max_redraws: int = 
     from dwnb.body import make_body, named_pose
     from dwnb.dataset.draped import _fit_scale
     from dwnb.drape import fit_waistbands
-    from dwnb.drape.openings import length_problems, opening_problems
-    from dwnb.mesh.garment import mesh_pattern
+    from dwnb.drape.openings import wear_problems
     from dwnb.pattern.kinds import kind_of_class
     from dwnb.pattern.templates import load_template, sample_design
 
@@ -145,8 +144,7 @@ def _design(case: Case, shape=None, row: dict | None = None, max_redraws: int = 
             return design
         q = design.pattern.scaled(_fit_scale(shape, kind_of_class(case.garment_class)))
         sized = fit_waistbands(q, t_body)[0]
-        g = mesh_pattern(sized, max_edge=4.0)  # coarse: the checks' own
-        problems = opening_problems(sized, t_body, g) + length_problems(sized, t_body, g)
+        problems = wear_problems(sized, t_body)
         if not problems:
             return design
         if row is not None:

@@ -258,19 +258,9 @@ def _run_processes(jobs, options: BatchOptions, workers: int, finished) -> None:
 
 
 def _run_ray(jobs, options: BatchOptions, workers: int, address: str, finished) -> None:
-    try:
-        import ray
-    except ImportError:
-        raise RuntimeError("--ray needs Ray: pip install 'ray[default]' (or run without --ray for local "
-                           "processes)") from None
-    started_here = False
-    if not ray.is_initialized():
-        if address == "auto":
-            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, configure_logging=False)
-        else:
-            ray.init(address=address, log_to_driver=False, configure_logging=False)
-        started_here = True
-    try:
+    from dwnb.dataset.generate import ray_session
+
+    with ray_session(address, workers) as ray:
         task = ray.remote(num_cpus=1, max_retries=0)(run_photo)
         pending = {task.remote(photo, folder, options): (i, photo, folder) for i, photo, folder in jobs}
         while pending:
@@ -281,9 +271,6 @@ def _run_ray(jobs, options: BatchOptions, workers: int, address: str, finished) 
             except Exception as exc:  # the worker process died
                 row = _failed_row(photo, folder, exc)
             finished(i, row)
-    finally:
-        if started_here:
-            ray.shutdown()
 
 
 CSV_FIELDS = ("photo", "folder", "status", "garments", "classes", "seconds", "cpu_seconds", "peak_rss_mb", "error")

@@ -159,14 +159,13 @@ def _sew_sized(patterns: list[Pattern], kinds: list[str], shape, t_body, config,
     from dwnb.drape import DrapeError, drape, fit_waistbands
     from dwnb.mesh.garment import Garment, mesh_pattern
 
-    from dwnb.drape.openings import length_problems, opening_problems
+    from dwnb.drape.openings import wear_problems
 
     attempts = []
     base = [_fit_scale(shape, k) for k in kinds]
     for p, b in zip(patterns, base):  # refused before any simulation: it cannot go on this body
         q = fit_waistbands(p.scaled(b), t_body)[0]
-        g = mesh_pattern(q, max_edge=4.0)  # coarse: the checks' own
-        problems = opening_problems(q, t_body, g) + length_problems(q, t_body, g)
+        problems = wear_problems(q, t_body)
         if problems:
             raise RuntimeError(f"drape in T-pose: {p.name!r} cannot be put on the body: "
                                + "; ".join(problems))

@@ -12,6 +12,8 @@ Ray cluster (``ray://host:10001`` or ``host:6379``).
 """
 from __future__ import annotations
 
+import contextlib
+
 import json
 import os
 import time
@@ -204,20 +206,32 @@ def _run_local(todo, root, worker, workers, retries, pool, progress):
                         progress)
 
 
-def _run_ray(todo, root, worker, workers, retries, pool, progress):
+@contextlib.contextmanager
+def ray_session(address: str, workers: int):
+    """Ray, started for the block ("auto": a local cluster of ``workers`` CPUs, else the
+    cluster at ``address``) unless it already runs, and shut down after it if started
+    here; yields the ``ray`` module. RuntimeError, with what to install, without Ray."""
     try:
         import ray
     except ImportError:
-        raise RuntimeError("--ray needs Ray: pip install 'ray[default]' (or run without --ray for a local "
-                           "process pool)") from None
+        raise RuntimeError("--ray needs Ray: pip install 'ray[default]' (or run without --ray for local "
+                           "processes)") from None
     started_here = False
     if not ray.is_initialized():
-        if pool == "auto":
+        if address == "auto":
             ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, configure_logging=False)
         else:
-            ray.init(address=pool, log_to_driver=False, configure_logging=False)
+            ray.init(address=address, log_to_driver=False, configure_logging=False)
         started_here = True
     try:
+        yield ray
+    finally:
+        if started_here:
+            ray.shutdown()
+
+
+def _run_ray(todo, root, worker, workers, retries, pool, progress):
+    with ray_session(pool, workers) as ray:
         task = ray.remote(num_cpus=1, max_retries=retries)(run_spec)
 
         def next_done(pending):
@@ -225,9 +239,6 @@ def _run_ray(todo, root, worker, workers, retries, pool, progress):
             return ref, _result(ray.get, ref, pending[ref])
 
         return _collect(todo, lambda s: task.remote(s.to_dict(), str(root), worker), next_done, retries, progress)
-    finally:
-        if started_here:
-            ray.shutdown()
 
 
 def finished_samples(root: str | Path) -> list[dict]:

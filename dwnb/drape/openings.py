@@ -54,7 +54,8 @@ from dwnb.mesh.topology import component_labels, face_edges, weld_map
 from dwnb.pattern import Pattern
 from dwnb.units import CM
 
-__all__ = ["Opening", "garment_openings", "neck_girth", "opening_problems", "length_problems", "check_openings"]
+__all__ = ["Opening", "garment_openings", "neck_girth", "opening_problems", "length_problems", "wear_problems",
+           "check_openings"]
 
 
 @dataclass(frozen=True)
@@ -190,6 +191,13 @@ def length_problems(pattern: Pattern, body: Body, garment: Garment | None = None
         return []
     return [f"its hem hangs {(floor - low) / CM:.1f} cm below the soles where it is placed (longer than the "
             "body is tall: the drape has no floor for it to lie on)"]
+
+
+def wear_problems(pattern: Pattern, body: Body) -> list[str]:
+    """``opening_problems`` and ``length_problems`` of ``pattern`` on ``body``, on one
+    coarse mesh: what the dataset generator and the campaign refuse a design for."""
+    g = mesh_pattern(pattern, max_edge=4.0)
+    return opening_problems(pattern, body, g) + length_problems(pattern, body, g)
 
 
 def check_openings(pattern: Pattern, body: Body, garment: Garment | None = None) -> None:

@@ -85,23 +85,26 @@ class VoilaServer:
         self.log_path = self.folder / "voila.log"
         self.process: subprocess.Popen | None = None
 
+    def command(self) -> list[str]:
+        return [sys.executable, "-m", "voila", self.notebook, "--no-browser", f"--port={self.port}",
+                "--Voila.ip=127.0.0.1", "--show_tracebacks=True"]
+
     def start(self) -> "VoilaServer":
         log = open(self.log_path, "w")
-        self.process = subprocess.Popen(
-            [sys.executable, "-m", "voila", self.notebook, "--no-browser", f"--port={self.port}",
-             "--Voila.ip=127.0.0.1", "--show_tracebacks=True"],
-            cwd=self.folder, env=jupyter_env(self.folder), stdout=log, stderr=subprocess.STDOUT)
+        name = self.command()[2]
+        self.process = subprocess.Popen(self.command(), cwd=self.folder, env=jupyter_env(self.folder), stdout=log,
+                                        stderr=subprocess.STDOUT)
         deadline = time.monotonic() + SERVER_START_S
         while time.monotonic() < deadline:
             if self.process.poll() is not None:
-                raise RuntimeError(f"voila exited with {self.process.returncode}:\n{self.log()}")
+                raise RuntimeError(f"{name} exited with {self.process.returncode}:\n{self.log()}")
             try:  # listening is enough: a GET would execute the notebook in a kernel of its own
                 with socket.create_connection(("127.0.0.1", self.port), timeout=1):
                     return self
             except OSError:
                 time.sleep(0.2)
         self.stop()
-        raise RuntimeError(f"voila did not listen on {self.url} within {SERVER_START_S} s:\n{self.log()}")
+        raise RuntimeError(f"{name} did not listen on {self.url} within {SERVER_START_S} s:\n{self.log()}")
 
     def log(self) -> str:
         return self.log_path.read_text(errors="replace") if self.log_path.exists() else ""
@@ -126,25 +129,11 @@ class LabServer(VoilaServer):
         super().__init__(notebook)
         self.url = f"http://127.0.0.1:{self.port}/lab/tree/{self.notebook}"
 
-    def start(self) -> "LabServer":
-        log = open(self.log_path, "w")
-        self.process = subprocess.Popen(
-            [sys.executable, "-m", "jupyterlab", "--no-browser", f"--port={self.port}", "--ServerApp.ip=127.0.0.1",
-             "--IdentityProvider.token=", "--ServerApp.password=", f"--ServerApp.root_dir={self.folder}",
-             "--allow-root", "--LabApp.news_url=None", "--LabApp.extension_manager=readonly",
-             "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"],
-            cwd=self.folder, env=jupyter_env(self.folder), stdout=log, stderr=subprocess.STDOUT)
-        deadline = time.monotonic() + SERVER_START_S
-        while time.monotonic() < deadline:
-            if self.process.poll() is not None:
-                raise RuntimeError(f"jupyterlab exited with {self.process.returncode}:\n{self.log()}")
-            try:
-                with socket.create_connection(("127.0.0.1", self.port), timeout=1):
-                    return self
-            except OSError:
-                time.sleep(0.2)
-        self.stop()
-        raise RuntimeError(f"jupyterlab did not listen on {self.url} within {SERVER_START_S} s:\n{self.log()}")
+    def command(self) -> list[str]:
+        return [sys.executable, "-m", "jupyterlab", "--no-browser", f"--port={self.port}", "--ServerApp.ip=127.0.0.1",
+                "--IdentityProvider.token=", "--ServerApp.password=", f"--ServerApp.root_dir={self.folder}",
+                "--allow-root", "--LabApp.news_url=None", "--LabApp.extension_manager=readonly",
+                "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
 
 
 def lab_missing_requirements() -> str | None:
