@@ -55,7 +55,7 @@ else()
 endif()
 
 nanobind_add_module(_core NB_STATIC NOMINSIZE ${DWNB_BINDING_SOURCES})
-target_link_libraries(_core PRIVATE dwnb_cpp)
+target_link_libraries(_core PRIVATE dwnb_cpp ${CMAKE_DL_LIBS})
 # Built into <build>/dwnb/, the layout stubgen imports it from (as dwnb._core, below).
 set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/dwnb)
 install(TARGETS _core LIBRARY DESTINATION dwnb)

@@ -245,8 +245,11 @@ def _run_processes(jobs, options: BatchOptions, workers: int, finished) -> None:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    with ProcessPoolExecutor(max_workers=min(workers, len(jobs)),
-                             mp_context=multiprocessing.get_context("spawn")) as ex:
+    from dwnb.core.threads import limit_threads, threads_per_worker
+
+    count = min(workers, len(jobs))
+    with ProcessPoolExecutor(max_workers=count, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=limit_threads, initargs=(threads_per_worker(count),)) as ex:
         futures = {ex.submit(run_photo, photo, folder, options): (i, photo, folder) for i, photo, folder in jobs}
         for fut in as_completed(futures):
             i, photo, folder = futures[fut]
@@ -257,11 +260,19 @@ def _run_processes(jobs, options: BatchOptions, workers: int, finished) -> None:
             finished(i, row)
 
 
+def _run_photo_one_thread(photo: str | Path, out: str | Path, options: BatchOptions) -> dict:
+    """A Ray task holds one CPU: the core and torch use one thread in it."""
+    from dwnb.core.threads import limit_threads
+
+    limit_threads(1)
+    return run_photo(photo, out, options)
+
+
 def _run_ray(jobs, options: BatchOptions, workers: int, address: str, finished) -> None:
     from dwnb.dataset.generate import ray_session
 
     with ray_session(address, workers) as ray:
-        task = ray.remote(num_cpus=1, max_retries=0)(run_photo)
+        task = ray.remote(num_cpus=1, max_retries=0)(_run_photo_one_thread)
         pending = {task.remote(photo, folder, options): (i, photo, folder) for i, photo, folder in jobs}
         while pending:
             ref = ray.wait(list(pending), num_returns=1)[0][0]

@@ -6,38 +6,71 @@
 #endif
 
 #include <dlfcn.h>
+#include <link.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
+#include <string>
 #include <type_traits>
+#include <vector>
 
 namespace dwnb::cloth {
 
+namespace {
+
+// The BLAS CHOLMOD calls: Debian's libblas.so.3 (the alternatives pick which one) or, in
+// the wheel, the copy auditwheel renamed into dwnb.libs/. A BLAS bundled elsewhere in the
+// process (numpy's, torch's) is not one of them.
+int collect_vendored_blas(dl_phdr_info *info, size_t, void *data) {
+  const char *name = info->dlpi_name;
+  if (name != nullptr && std::strstr(name, "dwnb.libs/") != nullptr && std::strstr(name, "blas") != nullptr)
+    static_cast<std::vector<std::string> *>(data)->emplace_back(name);
+  return 0;
+}
+
+std::vector<void *> cholmod_blas() {
+  std::vector<void *> handles;
+  if (void *system = dlopen("libblas.so.3", RTLD_LAZY | RTLD_NOLOAD)) {
+    handles.push_back(system);
+    return handles;
+  }
+  std::vector<std::string> names;
+  dl_iterate_phdr(collect_vendored_blas, &names);
+  for (const std::string &name : names)
+    if (void *h = dlopen(name.c_str(), RTLD_LAZY | RTLD_NOLOAD)) handles.push_back(h);
+  return handles;
+}
+
+}  // namespace
+
 bool optimized_blas_loaded() {
-  // CHOLMOD calls libblas.so.3 (Debian's alternatives pick which one): look for the
-  // symbols OpenBLAS, MKL and BLIS export in it and its dependencies only, so that a
-  // BLAS bundled elsewhere in the process (numpy's, torch's) does not count.
-  void *blas = dlopen("libblas.so.3", RTLD_LAZY | RTLD_NOLOAD);
-  void *where = blas ? blas : RTLD_DEFAULT;
+  // the symbols OpenBLAS, MKL and BLIS export, looked up in CHOLMOD's BLAS and its
+  // dependencies only
   bool found = false;
-  for (const char *symbol : {"openblas_get_config", "mkl_get_version", "bli_info_get_version_str"})
-    found = found || dlsym(where, symbol) != nullptr;
-  if (blas) dlclose(blas);
+  const std::vector<void *> blas = cholmod_blas();
+  for (void *where : blas)
+    for (const char *symbol : {"openblas_get_config", "mkl_get_version", "bli_info_get_version_str"})
+      found = found || dlsym(where, symbol) != nullptr;
+  if (blas.empty())
+    for (const char *symbol : {"openblas_get_config", "mkl_get_version", "bli_info_get_version_str"})
+      found = found || dlsym(RTLD_DEFAULT, symbol) != nullptr;
+  for (void *h : blas) dlclose(h);
   return found;
 }
 
 void set_blas_threads(int threads) {
-  // CHOLMOD calls the system libblas.so.3; with OpenBLAS its threads spin while they wait,
-  // and on the solver's supernodes (small, and beside TBB's assembly threads) one thread
-  // was faster: 2.4x less wall time on the sphere sweep (docs/benchmarks.md).
+  // With OpenBLAS its threads spin while they wait, and on the solver's supernodes (small,
+  // and beside TBB's assembly threads) one thread was faster: 2.4x less wall time on the
+  // sphere sweep (docs/benchmarks.md).
   if (threads <= 0) return;
-  void *blas = dlopen("libblas.so.3", RTLD_LAZY | RTLD_NOLOAD);
-  if (!blas) return;
   using SetThreads = void (*)(int);
-  if (auto f = reinterpret_cast<SetThreads>(dlsym(blas, "openblas_set_num_threads"))) f(threads);
-  dlclose(blas);
+  for (void *blas : cholmod_blas()) {
+    if (auto f = reinterpret_cast<SetThreads>(dlsym(blas, "openblas_set_num_threads"))) f(threads);
+    dlclose(blas);
+  }
 }
 
 bool cholmod_available() {

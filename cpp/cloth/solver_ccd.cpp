@@ -158,23 +158,21 @@ double ClothSolver::sweep(const std::vector<double> &X, const std::vector<double
           for (int c = 0; c < 4; ++c) x[c] = row(X.data(), v[c]);
           const double d2 = kind == ContactKind::FaceVertex ? point_triangle_squared_distance(x[0], x[1], x[2], x[3])
                                                             : edge_edge_squared_distance(x[0], x[1], x[2], x[3]);
-          bool keep = false;
           if (moving(v)) {
             std::array<Vec3, 4> dx;
             for (int c = 0; c < 4; ++c) dx[c] = row(P->data(), v[c]);
             const double t = additive_ccd(x, dx, kind, dmin, earliest.load(std::memory_order_relaxed), eta, 1000000, d2);
-            if (t < 1.0) {
-              keep = true;
-              double cur = earliest.load(std::memory_order_relaxed);
-              while (t < cur && !earliest.compare_exchange_weak(cur, t, std::memory_order_relaxed)) {
-              }
+            double cur = earliest.load(std::memory_order_relaxed);
+            while (t < cur && !earliest.compare_exchange_weak(cur, t, std::memory_order_relaxed)) {
             }
           }
-          if (contacts && dof && !keep) {
-            const double reach = active + motion_bound(v, P, kind);
-            keep = d2 <= reach * reach;
-          }
-          if (!keep || !contacts || !dof) return;
+          if (!contacts || !dof) return;
+          // The contact set is every pair the step can bring within the active distance: a
+          // test on the pair alone, so the set does not depend on the order the threads
+          // met the pairs in (the time of impact above stops at the earliest found so far).
+          // It holds every pair with an impact before t = 1, which ends within dmin.
+          const double reach = active + motion_bound(v, P, kind);
+          if (d2 > reach * reach) return;
           double eps_x = 0;
           if (kind == ContactKind::EdgeEdge) {
             const double la = sa == CE ? cloth_edge_rest_sq_[i] : obstacle_edge_rest_sq_[i];

@@ -196,8 +196,11 @@ def _run_local(todo, root, worker, workers, retries, pool, progress):
 
     # a fresh process per sample: a long run survives its own memory growth, and one begun
     # before the code was edited never mixes modules imported before and after the edit
+    from dwnb.core.threads import limit_threads, threads_per_worker
+
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                             max_tasks_per_child=1) as ex:
+                             max_tasks_per_child=1, initializer=limit_threads,
+                             initargs=(threads_per_worker(workers),)) as ex:
         def next_done(pending):
             fut = next(iter(wait(pending, return_when=FIRST_COMPLETED)[0]))
             return fut, _result(lambda f: f.result(), fut, pending[fut])
@@ -230,9 +233,17 @@ def ray_session(address: str, workers: int):
             ray.shutdown()
 
 
+def _run_spec_one_thread(spec: dict, root: str, worker: str) -> dict:
+    """A Ray task holds one CPU: the core and torch use one thread in it."""
+    from dwnb.core.threads import limit_threads
+
+    limit_threads(1)
+    return run_spec(spec, root, worker)
+
+
 def _run_ray(todo, root, worker, workers, retries, pool, progress):
     with ray_session(pool, workers) as ray:
-        task = ray.remote(num_cpus=1, max_retries=retries)(run_spec)
+        task = ray.remote(num_cpus=1, max_retries=retries)(_run_spec_one_thread)
 
         def next_done(pending):
             ref = ray.wait(list(pending), num_returns=1)[0][0]

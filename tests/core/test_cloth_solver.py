@@ -90,6 +90,29 @@ def test_the_same_input_gives_the_same_drape_bit_for_bit():
     assert np.abs(runs[0].positions - V).max() > 0.01  # it moved: the drape did something
 
 
+def test_one_thread_gives_the_drape_of_many():
+    """Capping the core's threads (what a worker process sharing the machine does,
+    dwnb.core.threads) changes the speed, not the result: the chunks and their order do
+    not depend on how many threads run them."""
+    import torch
+
+    from dwnb.core.threads import core_max_threads, limit_threads
+
+    V, F, uv = square_cloth(21, 0.5, height=0.205)
+    default, torch_threads = core_max_threads(), torch.get_num_threads()
+    try:
+        assert limit_threads(1) == 1 and core_max_threads() == 1 and torch.get_num_threads() == 1
+        one = ClothSolver(V, F, rest_uv=uv, obstacles=sphere()).simulate(6)
+    finally:
+        _core.set_max_threads(0)
+        torch.set_num_threads(torch_threads)
+    assert core_max_threads() == default
+    many = ClothSolver(V, F, rest_uv=uv, obstacles=sphere()).simulate(6)
+    assert np.array_equal(one.positions, many.positions)
+    with pytest.raises(ValueError, match="at least 1 thread"):
+        limit_threads(0)
+
+
 def test_self_contact_two_sheets_fall_onto_a_plane():
     V1, F1, uv1 = square_cloth(6, 0.1, height=0.004)
     V2, F2, uv2 = square_cloth(6, 0.1, height=0.012, center=(0.01, 0.0))

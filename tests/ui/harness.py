@@ -136,6 +136,20 @@ class LabServer(VoilaServer):
                 "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
 
 
+    def state(self) -> str:
+        """The server's sessions and kernels (its REST API), for a failure message."""
+        import urllib.request
+
+        parts = []
+        for path in ("api/sessions", "api/kernels"):
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{self.port}/{path}", timeout=10) as r:
+                    parts.append(f"{path}: {r.read().decode(errors='replace')[:2000]}")
+            except Exception as exc:  # noqa: BLE001 - a diagnostic only
+                parts.append(f"{path}: {exc!r}")
+        return "\n".join(parts)
+
+
 def lab_missing_requirements() -> str | None:
     """Why the JupyterLab tests cannot run here, or None when they can."""
     reason = missing_requirements()
@@ -183,11 +197,17 @@ class Page:
         self.page.route("https://cdn.jsdelivr.net/**",
                         lambda route: route.fulfill(status=200, content_type="text/css", body=""))
         self.page.goto(url, timeout=PAGE_LOAD_S * 1000)
-        if run_all:  # JupyterLab: the cells run when the UI is told to; what the UI logged before is its own
-            run_all_cells(self.page)
-            self.console_errors.clear()
-        # the view, or a cell's traceback (then there is no use waiting for the view)
-        self.page.wait_for_function(_READY_OR_FAILED, timeout=PAGE_LOAD_S * 1000)
+        try:
+            if run_all:  # JupyterLab: the cells run when the UI is told to; what the UI logged before is its own
+                run_all_cells(self.page)
+                self.console_errors.clear()
+            # the view, or a cell's traceback (then there is no use waiting for the view)
+            self.page.wait_for_function(_READY_OR_FAILED, timeout=PAGE_LOAD_S * 1000)
+        except Exception:
+            shot = os.environ.get("DWNB_UI_FAILURE_SHOT")  # where to keep a picture of the page, if set
+            if shot:
+                self.page.screenshot(path=shot)
+            raise
         failed = self.page.locator(_ERROR_OUTPUT).filter(has_text="Traceback")
         if failed.count():
             raise RuntimeError("a cell of the notebook failed:\n" + failed.first.inner_text()[-3000:])

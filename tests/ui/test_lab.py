@@ -38,6 +38,7 @@ def page(server, browser):
     try:
         loaded = Page(browser, server.url, run_all=True)
     except Exception as exc:
-        raise AssertionError(f"the notebook did not run in JupyterLab: {exc}\nlog:\n{server.log()[-4000:]}") from exc
+        raise AssertionError(f"the notebook did not run in JupyterLab: {exc}\n{server.state()}\n"
+                             f"log:\n{server.log()[-6000:]}") from exc
     yield loaded
     loaded.page.close()
