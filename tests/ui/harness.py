@@ -39,6 +39,7 @@ HARMLESS_CONSOLE_ERRORS = ("Error setting state: t.on is not a function",)
 SERVER_START_S = 60   # Voila up and listening
 PAGE_LOAD_S = 600     # the notebook executed (the whole pipeline, drape included) and its widgets rendered
 WAIT_S = 20           # any one change to appear on the page
+FIRST_CELL_S = 240    # JupyterLab: the kernel has run the notebook's first cell (imports, Pipeline.default)
 
 
 def missing_requirements() -> str | None:
@@ -150,6 +151,20 @@ class LabServer(VoilaServer):
         return "\n".join(parts)
 
 
+class NotebookServer(LabServer):
+    """Jupyter Notebook 7 (built on JupyterLab's parts: the same menus and cells) serving
+    the notebook the same way; ``url`` opens it in Notebook 7's own page."""
+
+    def __init__(self, notebook: Path = NOTEBOOK):
+        super().__init__(notebook)
+        self.url = f"http://127.0.0.1:{self.port}/notebooks/{self.notebook}"
+
+    def command(self) -> list[str]:
+        return [sys.executable, "-m", "notebook", "--no-browser", f"--port={self.port}", "--ServerApp.ip=127.0.0.1",
+                "--IdentityProvider.token=", "--ServerApp.password=", f"--ServerApp.root_dir={self.folder}",
+                "--allow-root"]
+
+
 def lab_missing_requirements() -> str | None:
     """Why the JupyterLab tests cannot run here, or None when they can."""
     reason = missing_requirements()
@@ -161,23 +176,47 @@ def lab_missing_requirements() -> str | None:
     return reason
 
 
+def _menu(page, menu: str, item: str) -> None:
+    page.keyboard.press("Escape")
+    page.locator(".lm-MenuBar-itemLabel", has_text=menu).first.click()
+    page.locator(".lm-Menu-itemLabel", has_text=item).first.click()
+
+
+_QUEUED = """() => [...document.querySelectorAll('.jp-InputPrompt')].some(p => /\\[(\\*|\\d+)\\]/.test(p.textContent))"""
+_ONE_RAN = """() => [...document.querySelectorAll('.jp-InputPrompt')].some(p => /\\[\\d+\\]/.test(p.textContent))"""
+
+
 def run_all_cells(page) -> None:
-    """In JupyterLab: wait for the notebook and its kernel, then Run > Run All Cells."""
+    """In JupyterLab: wait for the notebook and its kernel, then Run > Run All Cells, and
+    wait until the kernel has run a cell. A kernel that takes the cells but runs none
+    within FIRST_CELL_S (seen once in a clean-clone `make test`: the cells queued, the
+    kernel idle for 6 minutes) is restarted through the menu (Kernel > Restart Kernel and
+    Run All Cells), once."""
     page.locator(".jp-Notebook").first.wait_for(state="visible", timeout=PAGE_LOAD_S * 1000)
     page.wait_for_function("""() => {
         const s = document.querySelector('.jp-Notebook-ExecutionIndicator');
         return s !== null && s.getAttribute('data-status') === 'idle'; }""", timeout=PAGE_LOAD_S * 1000)
-    started = """() => [...document.querySelectorAll('.jp-InputPrompt')].some(p => /\\[(\\*|\\d+)\\]/.test(p.textContent))"""
     for _ in range(3):  # a click the UI was not ready for does nothing: tried again
-        page.keyboard.press("Escape")
-        page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
-        page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
+        _menu(page, "Run", "Run All Cells")
         try:
-            page.wait_for_function(started, timeout=20_000)
-            return
+            page.wait_for_function(_QUEUED, timeout=20_000)
+            break
         except Exception:
             continue
-    raise RuntimeError("JupyterLab did not start running the cells (Run > Run All Cells, 3 tries)")
+    else:
+        raise RuntimeError("JupyterLab did not start running the cells (Run > Run All Cells, 3 tries)")
+    try:
+        page.wait_for_function(_ONE_RAN, timeout=FIRST_CELL_S * 1000)
+        return
+    except Exception:
+        pass
+    _menu(page, "Kernel", "Restart Kernel and Run All Cells")
+    page.locator(".jp-Dialog .jp-mod-accept").first.click()
+    try:
+        page.wait_for_function(_ONE_RAN, timeout=FIRST_CELL_S * 1000)
+    except Exception:
+        raise RuntimeError(f"the JupyterLab kernel took the cells but ran none in {FIRST_CELL_S} s, twice "
+                           "(the second time after Kernel > Restart Kernel and Run All Cells)") from None
 
 
 _ERROR_OUTPUT = '[data-mime-type="application/vnd.jupyter.stderr"]'

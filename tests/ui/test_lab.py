@@ -19,11 +19,8 @@ __all__ = ["test_3d_canvas_is_not_blank", "test_dragging_turns_the_view", "test_
 
 @pytest.fixture(scope="module")
 def server():
-    if os.environ.get("DWNB_LAB_TESTS") != "1":
-        # run alone it passes (4 passed in 105 s, twice); in the clean-clone `make test` of
-        # 2026-12-22, beside the other workers, its kernel never ran a cell and the page
-        # waited out its 600 s: opt-in until that is understood
-        pytest.skip("the JupyterLab tests are opt-in: DWNB_LAB_TESTS=1 (see tests/ui/test_lab.py)")
+    if os.environ.get("DWNB_LAB_TESTS") == "0":
+        pytest.skip("the JupyterLab tests are turned off here (DWNB_LAB_TESTS=0)")
     reason = lab_missing_requirements()
     if reason:
         pytest.skip(reason)
