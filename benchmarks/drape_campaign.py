@@ -3,7 +3,7 @@ garment classes on random anny bodies, each sewn in the T-pose and carried into 
 random pose of the library, as the dataset generator makes them, and certified.
 
     python benchmarks/drape_campaign.py --out ~/dwnb-data/campaign [--cases 120] [--seed 0]
-        [--max-edge 6] [--timeout 1800]
+        [--max-edge 6] [--timeout 1800] [--threads N]
     python benchmarks/drape_campaign.py --out ~/dwnb-data/campaign --report
 
 Case k of seed s is fixed by (s, k) alone (``sample_case``): its class (the 12 in
@@ -372,6 +372,10 @@ def _report(r) -> dict:
 
 def _child(args: argparse.Namespace) -> int:
     """--case K: run case K in this process and write its row to OUT/case_K/row.json."""
+    if args.threads:
+        from dwnb.core.threads import limit_threads
+
+        limit_threads(args.threads)
     case = sample_case(args.seed, args.case)
     folder = args.out / f"case_{args.case:04d}"
     row = run_case(case, folder, args.max_edge)
@@ -392,7 +396,7 @@ def _spawn(args: argparse.Namespace, k: int) -> dict:
     (folder / "row.json").unlink(missing_ok=True)
     folder.mkdir(parents=True, exist_ok=True)
     cmd = [sys.executable, __file__, "--out", str(args.out), "--seed", str(args.seed), "--max-edge",
-           str(args.max_edge), "--case", str(k)]
+           str(args.max_edge), "--case", str(k)] + (["--threads", str(args.threads)] if args.threads else [])
     t0, c0 = time.perf_counter(), _children_cpu()
     with (folder / "log.txt").open("w") as log:
         cpu = int(args.timeout)
@@ -515,6 +519,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--max-edge", type=float, default=SETTINGS["max_edge"], help="cm")
     ap.add_argument("--timeout", type=float, default=1800.0, help="CPU seconds per drape: past them, a hang")
+    ap.add_argument("--threads", type=int, default=0,
+                    help="threads per drape (TBB and torch; 0: all cores). One leaves a core to other work, "
+                         "and the drape is the same (bit-identical on any thread count)")
     ap.add_argument("--case", type=int, default=None, help=argparse.SUPPRESS)  # the child process
     ap.add_argument("--report", action="store_true", help="print the tables of the results so far")
     ap.add_argument("--recertify", action="store_true", help="certify the finished drapes' meshes again")
