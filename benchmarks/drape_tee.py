@@ -34,6 +34,10 @@ def main(argv=None) -> int:
                     help="the previous solver's kinematic motion (CCD-limited stages) instead of inside Newton")
     ap.add_argument("--pcg", action="store_true",
                     help="reuse_factorization: PCG preconditioned by the last factorisation first (off by default)")
+    ap.add_argument("--pose-seconds", type=float, default=None, help="DrapeConfig.pose_seconds (default 1 s)")
+    ap.add_argument("--dt", type=float, default=None, help="SolverSettings.dt, s")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="any SolverSettings field (repeatable), e.g. --set cholesky_ordering=nesdis")
     ap.add_argument("--pcg-tolerance", type=float, default=None)
     ap.add_argument("--pcg-iterations", type=int, default=None)
     args = ap.parse_args(argv)
@@ -79,6 +83,15 @@ def main(argv=None) -> int:
         config = dataclasses.replace(config, settings=dataclasses.replace(config.settings,
                                                                           kinematic_in_newton=not args.staged,
                                                                           reuse_factorization=args.pcg))
+        if args.pose_seconds is not None:
+            config = dataclasses.replace(config, pose_seconds=args.pose_seconds)
+        if args.dt is not None:
+            config = dataclasses.replace(config, settings=dataclasses.replace(config.settings, dt=args.dt))
+        for item in args.set:
+            name, _, value = item.partition("=")
+            kind = type(getattr(config.settings, name))
+            value = (value.lower() in ("1", "true", "yes")) if kind is bool else kind(value)
+            config = dataclasses.replace(config, settings=dataclasses.replace(config.settings, **{name: value}))
         if args.pcg_tolerance is not None:
             config = dataclasses.replace(config, settings=dataclasses.replace(config.settings, pcg_tolerance=args.pcg_tolerance))
         if args.pcg_iterations is not None:
@@ -99,6 +112,7 @@ def main(argv=None) -> int:
     print(f"min distance {r.min_distance * 1000:.3f} mm, intersecting pairs {r.intersecting_pairs}, "
           f"max strain {r.max_strain:.4f}, stitch gap at welding {r.max_stitch_gap * 1000:.2f} mm, on body {r.on_body}")
     print("notes:", "; ".join(r.notes))
+    print("Newton iterations per step:", iterations)
     try:
         import ipctk
 

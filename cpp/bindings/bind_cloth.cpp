@@ -273,6 +273,7 @@ void define_types(nb::module_ &m) {
       .def_rw("pcg_max_iterations", &SolverSettings::pcg_max_iterations)
       .def_rw("pcg_tolerance", &SolverSettings::pcg_tolerance)
       .def_rw("blas_threads", &SolverSettings::blas_threads)
+      .def_rw("cholesky_ordering", &SolverSettings::cholesky_ordering)
       .def_rw("exact_hessian_first", &SolverSettings::exact_hessian_first)
       .def_rw("kinematic_in_newton", &SolverSettings::kinematic_in_newton)
       .def_rw("max_al_updates", &SolverSettings::max_al_updates)

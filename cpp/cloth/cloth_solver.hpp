@@ -69,6 +69,7 @@ struct SolverSettings {
   int pcg_max_iterations = 12;      // PCG iterations before a refactorisation
   double pcg_tolerance = 1e-4;      // PCG's relative residual
   int blas_threads = 1;             // OpenBLAS threads for CHOLMOD (0: as the process has it): one spins less
+  int cholesky_ordering = 0;        // CHOLMOD's ordering: 0 its default, 1 AMD, 2 METIS, 3 NESDIS (LinearSolveOptions::ordering)
   bool exact_hessian_first = false; // try the unprojected Hessian first (PSD projection only when not PD): off, the cloth Hessian is rarely PD in contact
   // Kinematic motion inside Newton (IPC's treatment of scripted vertices,
   // kinematic_motion.cpp): kinematic vertices near the cloth become unknowns pulled to

@@ -104,6 +104,14 @@ NewtonLinearSolver::NewtonLinearSolver(LinearSolverKind kind, LinearSolveOptions
 #ifdef DWNB_HAVE_CHOLMOD
   impl_->cholmod.cholmod().print = 0;  // "not positive definite" is an answer here, not a warning
   impl_->cholmod_simplicial.cholmod().print = 0;
+  if (options_.ordering > 0) {  // one method only, the one asked for (else CHOLMOD's default: AMD, METIS where AMD fills badly)
+    static constexpr int kOrdering[] = {0, CHOLMOD_AMD, CHOLMOD_METIS, CHOLMOD_NESDIS};
+    for (cholmod_common *c : {&impl_->cholmod.cholmod(), &impl_->cholmod_simplicial.cholmod()}) {
+      c->nmethods = 1;
+      c->method[0].ordering = kOrdering[options_.ordering];
+      c->postorder = 1;
+    }
+  }
 #endif
 }
 

@@ -28,6 +28,7 @@ struct LinearSolveOptions {
   int pcg_max_iterations = 12;      // PCG gives up (and the matrix is refactorised) after this many
   double pcg_tolerance = 1e-4;      // PCG's stop: |H x - rhs| <= this |rhs|
   int blas_threads = 1;             // OpenBLAS threads CHOLMOD's BLAS may use (0: leave it as it is)
+  int ordering = 0;                 // CHOLMOD's fill-reducing ordering: 0 its default (AMD, METIS where AMD fills badly), 1 AMD, 2 METIS, 3 NESDIS
 };
 
 // Sets the threads of the OpenBLAS behind libblas.so.3 (what CHOLMOD calls), if it is OpenBLAS.

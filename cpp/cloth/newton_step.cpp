@@ -84,6 +84,7 @@ void ClothSolver::newton(StepStats &st) {
     options.pcg_max_iterations = settings_.pcg_max_iterations;
     options.pcg_tolerance = settings_.pcg_tolerance;
     options.blas_threads = settings_.blas_threads;
+    options.ordering = settings_.cholesky_ordering;
     solver = std::make_unique<NewtonLinearSolver>(settings_.linear_solver, options);
   }
   NewtonLinearSolver &linear = *solver;

@@ -72,6 +72,7 @@ void ClothSolver::validate_and_setup(const ClothDescription &p) {
   if (settings_.max_newton_iterations < 1) bad("max_newton_iterations: expected >= 1");
   if (settings_.pcg_max_iterations < 0) bad("pcg_max_iterations: expected >= 0");
   if (settings_.blas_threads < 0) bad("blas_threads: expected >= 0");
+  if (settings_.cholesky_ordering < 0 || settings_.cholesky_ordering > 3) bad("cholesky_ordering: expected 0 to 3");
   if (!(settings_.pcg_tolerance > 0 && settings_.pcg_tolerance < 1)) bad("pcg_tolerance: expected 0 < tolerance < 1");
   for (double g : settings_.gravity) if (!std::isfinite(g)) bad("gravity: expected finite components");
 

@@ -123,6 +123,9 @@ class SolverSettings:
     # OpenBLAS threads CHOLMOD's BLAS may use (0: as the process has it); one spins less beside
     # the assembly's threads (docs/benchmarks.md)
     blas_threads: int = 1
+    # CHOLMOD's fill-reducing ordering: "auto" (its default: AMD, METIS where AMD fills badly),
+    # "amd", "metis" or "nesdis"
+    cholesky_ordering: str = "auto"
     exact_hessian_first: bool = False     # try the exact Hessian first (projection only when not PD); rarely PD for cloth in contact
     # Kinematic vertices near the cloth as unknowns of the Newton solve, pulled to their targets by an
     # augmented Lagrangian (IPC; docs/cloth.md, "Moving obstacles"); off: CCD-limited stages only
@@ -279,6 +282,7 @@ def has_intersections(vertices: ArrayLike, faces: ArrayLike, obstacles: Obstacle
 
 
 _MEMBRANE_MODELS = {"stvk": _c.MembraneModel.StVK, "tension_field": _c.MembraneModel.TensionField}
+_ORDERINGS = {"auto": 0, "amd": 1, "metis": 2, "nesdis": 3}
 _LINEAR_SOLVERS = {"auto": _c.LinearSolverKind.Auto, "ldlt": _c.LinearSolverKind.SimplicialLDLT,
                    "cholmod": _c.LinearSolverKind.Cholmod, "cholmod_simplicial": _c.LinearSolverKind.CholmodSimplicial}
 
@@ -313,6 +317,10 @@ def _settings(s: SolverSettings):
                 raise ValueError("linear_solver: 'cholmod' requested but dwnb was built without CHOLMOD "
                                  "(install libsuitesparse-dev and rebuild)")
             v = _LINEAR_SOLVERS[v]
+        if f.name == "cholesky_ordering":
+            if v not in _ORDERINGS:
+                raise ValueError(f"cholesky_ordering: expected one of {list(_ORDERINGS)}, got {v!r}")
+            v = _ORDERINGS[v]
         setattr(core, f.name, v)
     return core
 

@@ -113,6 +113,21 @@ def test_one_thread_gives_the_drape_of_many():
         limit_threads(0)
 
 
+def test_cholesky_orderings_give_the_same_drape():
+    """CHOLMOD's fill-reducing orderings (SolverSettings.cholesky_ordering) change the
+    factor's cost and its round-off, so the drape within Newton's tolerance (1e-3 m/s
+    over a 40 ms step: 40 um an iteration), not more; an unknown one is refused."""
+    V, F, uv = square_cloth(15, 0.5, height=0.205)
+    runs = {o: ClothSolver(V, F, rest_uv=uv, obstacles=sphere(), settings=SolverSettings(cholesky_ordering=o)).simulate(4)
+            for o in ("auto", "amd", "metis", "nesdis")}
+    for o, run in runs.items():
+        assert np.abs(run.positions - runs["auto"].positions).max() < 5e-4, o
+        assert not has_intersections(run.positions, F, sphere()), o
+        assert min(st.min_distance for st in run.steps) > THICKNESS, o
+    with pytest.raises(ValueError, match="cholesky_ordering: expected one of"):
+        ClothSolver(V, F, rest_uv=uv, settings=SolverSettings(cholesky_ordering="colamd"))
+
+
 def test_self_contact_two_sheets_fall_onto_a_plane():
     V1, F1, uv1 = square_cloth(6, 0.1, height=0.004)
     V2, F2, uv2 = square_cloth(6, 0.1, height=0.012, center=(0.01, 0.0))
