@@ -80,6 +80,9 @@ class VoilaServer:
     def __init__(self, notebook: Path = NOTEBOOK):
         self.folder = Path(tempfile.mkdtemp(prefix="dwnb-voila-"))
         shutil.copy(notebook, self.folder / notebook.name)
+        # the notebooks' Voila settings (notebooks/voila.json, read from the folder Voila
+        # runs in), as a user running Voila in notebooks/ gets them
+        shutil.copy(notebook.parent / "voila.json", self.folder / "voila.json")
         self.notebook = notebook.name
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}/"
