@@ -133,12 +133,14 @@ class LabServer(VoilaServer):
         super().__init__(notebook)
         self.url = f"http://127.0.0.1:{self.port}/lab/tree/{self.notebook}"
 
-    def command(self) -> list[str]:
-        return [sys.executable, "-m", "jupyterlab", "--no-browser", f"--port={self.port}", "--ServerApp.ip=127.0.0.1",
-                "--IdentityProvider.token=", "--ServerApp.password=", f"--ServerApp.root_dir={self.folder}",
-                "--allow-root", "--LabApp.news_url=None", "--LabApp.extension_manager=readonly",
-                "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
+    def server_args(self) -> list[str]:
+        """The Jupyter server's options, as JupyterLab and Notebook 7 both take them."""
+        return ["--no-browser", f"--port={self.port}", "--ServerApp.ip=127.0.0.1", "--IdentityProvider.token=",
+                "--ServerApp.password=", f"--ServerApp.root_dir={self.folder}", "--allow-root"]
 
+    def command(self) -> list[str]:
+        return [sys.executable, "-m", "jupyterlab", *self.server_args(), "--LabApp.news_url=None",
+                "--LabApp.extension_manager=readonly", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
 
     def state(self) -> str:
         """The server's sessions and kernels (its REST API), for a failure message."""
@@ -163,9 +165,17 @@ class NotebookServer(LabServer):
         self.url = f"http://127.0.0.1:{self.port}/notebooks/{self.notebook}"
 
     def command(self) -> list[str]:
-        return [sys.executable, "-m", "notebook", "--no-browser", f"--port={self.port}", "--ServerApp.ip=127.0.0.1",
-                "--IdentityProvider.token=", "--ServerApp.password=", f"--ServerApp.root_dir={self.folder}",
-                "--allow-root"]
+        return [sys.executable, "-m", "notebook", *self.server_args()]
+
+
+def run_in_app(browser, server: LabServer, app: str) -> "Page":
+    """The notebook opened in ``server``'s page and run through its menu; a failure says
+    so with the server's sessions, kernels and log (``app`` names it)."""
+    try:
+        return Page(browser, server.url, run_all=True)
+    except Exception as exc:
+        raise AssertionError(f"the notebook did not run in {app}: {exc}\n{server.state()}\n"
+                             f"log:\n{server.log()[-6000:]}") from exc
 
 
 def lab_missing_requirements() -> str | None:

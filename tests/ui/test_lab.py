@@ -9,7 +9,7 @@ import os
 
 import pytest
 
-from .harness import LabServer, Page, lab_missing_requirements
+from .harness import LabServer, lab_missing_requirements, run_in_app
 from .test_browser import (test_3d_canvas_is_not_blank, test_console_has_no_errors_beyond_the_known_harmless_one,
                            test_dragging_turns_the_view, test_switching_tabs_hides_the_canvas)
 
@@ -32,10 +32,6 @@ def server():
 @pytest.fixture(scope="module")
 def page(server, browser):
     """The notebook opened in the Lab UI and run through its menu, once for the module."""
-    try:
-        loaded = Page(browser, server.url, run_all=True)
-    except Exception as exc:
-        raise AssertionError(f"the notebook did not run in JupyterLab: {exc}\n{server.state()}\n"
-                             f"log:\n{server.log()[-6000:]}") from exc
+    loaded = run_in_app(browser, server, "JupyterLab")
     yield loaded
     loaded.page.close()
